@@ -44,6 +44,8 @@ class SoftElasticity:
                     B[:, 2 * i + j, 2 * a + i] = self.dN[:, a, j]
         self.B = B
         self.BT_area = np.swapaxes(B, 1, 2) * self.area[:, None, None]
+        self._rows, self._cols, _ = block_triplets(self.dofs, np.zeros((len(tri), 6, 6)))   # fixed connectivity
+        self._dof_flat = self.dofs.ravel()
         self._l3 = None
 
     def deformation(self, x: np.ndarray) -> np.ndarray:
@@ -56,11 +58,11 @@ class SoftElasticity:
         self._l3 = l3
         energy = float(self.area @ W)
         ge = np.matmul(self.BT_area, P.reshape(-1, 4, 1))[..., 0]          # (m, 6)
-        grad = np.bincount(self.dofs.ravel(), weights=ge.ravel(), minlength=self.n_dof)
+        grad = np.bincount(self._dof_flat, weights=ge.ravel(), minlength=self.n_dof)
         hess = None
         if order >= 2:
             K = np.matmul(np.matmul(self.BT_area, A), self.B)                 # (m, 6, 6)
-            hess = block_triplets(self.dofs, K)
+            hess = (self._rows, self._cols, K.reshape(-1))
         return Evaluation(energy, grad, hess, np.zeros((2, 2)))
 
     def thickness_stretch(self) -> np.ndarray | None:

@@ -31,10 +31,9 @@ def pair_terms(x: np.ndarray, p: np.ndarray, q: np.ndarray, shift: np.ndarray, r
     act = g < 0.0
     u = d / np.maximum(dist, 1e-300)[:, None]
     fp = de[:, None] * u                    # ∂E/∂p
-    grad = np.zeros(n_dof)
     pd, qd = point_dofs(p[:, None]), point_dofs(q[:, None])
-    np.add.at(grad, pd, fp)
-    np.add.at(grad, qd, -fp)
+    grad = np.bincount(np.concatenate([pd.ravel(), qd.ravel()]), weights=np.concatenate([fp.ravel(), -fp.ravel()]),
+                       minlength=n_dof)
     hess = None
     if order >= 2 and act.any():
         ua, da = u[act], dist[act]

@@ -15,7 +15,7 @@ instead of creeping out by a fixed damped step each iteration.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -39,6 +39,7 @@ class NewtonState:
     iterations: int = 0
     step_norm: float = np.inf
     failed: bool = False      # no descent step could be found
+    hess: sp.csc_matrix | None = field(default=None, repr=False)   # Hessian at x, if already known
 
 
 def init(x: np.ndarray, energy_fn, free: np.ndarray) -> NewtonState:
@@ -47,55 +48,80 @@ def init(x: np.ndarray, energy_fn, free: np.ndarray) -> NewtonState:
     return NewtonState(x=x, energy=E, grad=g, free=free)
 
 
+def _factor(A: sp.csc_matrix):
+    """Sparse LU of a symmetric matrix: minimum degree on AᵀA + A, diagonal pivots
+    preferred — about half the time of the default column ordering on these meshes."""
+    return spla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.01,
+                     options={"SymmetricMode": True})
+
+
 def step(state: NewtonState, energy_fn) -> NewtonState:
+    """One damped Newton iteration.  The full step's trial point is evaluated with its
+    Hessian (order 2): it is usually accepted, and the next iteration then starts from it
+    without evaluating the same point again."""
     x, free = state.x, state.free
-    _, _, H = energy_fn(x, 2)
-    idx = np.flatnonzero(free)
-    Hf = H[idx][:, idx].tocsc()
-    gf = state.grad[idx]
-    diag = np.abs(Hf.diagonal())
-    floor = max(float(diag.mean()), 1e-30)
+    H = state.hess if state.hess is not None else energy_fn(x, 2)[2]
+    g = np.where(free, state.grad, 0.0)
+    n = len(x)
+    col = np.repeat(np.arange(n), np.diff(H.indptr))
+    pos = np.flatnonzero(H.indices == col)               # every diagonal entry is stored
+    diag = np.abs(H.data[pos])
+    floor = max(float(diag[free[H.indices[pos]]].mean()), 1e-30)
     D = np.maximum(diag, 1e-3 * floor)
     mu = state.mu
     while mu <= _MU_MAX:
-        A = Hf + sp.diags(mu * D, format="csc")
+        data = H.data.copy()
+        data[pos] += mu * D
         try:
-            d = spla.spsolve(A, -gf)
-        except RuntimeError:
+            d = _factor(sp.csc_matrix((data, H.indices, H.indptr), shape=H.shape)).solve(-g)
+        except RuntimeError:                                # exactly singular: damp more
             d = None
-        if d is not None and np.all(np.isfinite(d)) and d @ gf < 0:
-            alpha = 1.0
-            for _ in range(12):
-                xt = x.copy()
-                xt[idx] += alpha * d
-                try:
-                    Et, gt, _ = energy_fn(xt, 1)
-                except FloatingPointError:  # an element inverted: shorten the step
-                    alpha *= 0.5
-                    continue
-                if Et <= state.energy + _ARMIJO * alpha * (d @ gf):
-                    if alpha == 1.0 and mu > _MU_MIN:
-                        # a damped step leaving a saddle: extend it while the energy keeps falling
-                        xt, Et, gt, alpha = _expand(x, idx, d, Et, gt, energy_fn)
-                    gt = np.where(free, gt, 0.0)
-                    new_mu = max(mu / 10.0, _MU_MIN) if alpha == 1.0 else mu
-                    return replace(state, x=xt, energy=Et, grad=gt, mu=new_mu,
-                                   iterations=state.iterations + 1,
-                                   step_norm=float(alpha * np.max(np.abs(d))))
-                alpha *= 0.5
-        # not a descent direction (negative curvature: a node pressed on a convex
+        if d is not None and np.all(np.isfinite(d)):
+            d = np.where(free, d, 0.0)
+            slope = d @ g
+            # d·g > 0: H + μD is indefinite and d leans on a direction of negative
+            # curvature, uphill; −d goes down it, and the extension follows it out of
+            # the saddle in a few doublings (instead of many damped steps)
+            trial = _line_search(state, d if slope < 0 else -d, energy_fn, extend=mu > _MU_MIN or slope > 0)
+            if trial is not None:
+                xt, Et, gt, Ht, alpha, step_norm = trial
+                new_mu = max(mu / (10.0 * alpha), _MU_MIN) if alpha >= 1.0 else mu
+                return replace(state, x=xt, energy=Et, grad=np.where(free, gt, 0.0), mu=new_mu,
+                               iterations=state.iterations + 1, step_norm=step_norm, hess=Ht)
+        # no acceptable step (negative curvature: a node pressed on a convex
         # hard disc, a buckling mode): damp hard at once rather than a decade at a time
         mu = max(mu * 10.0, _MU_JUMP)
-    return replace(state, failed=True, iterations=state.iterations + 1)
+    return replace(state, failed=True, iterations=state.iterations + 1, hess=H)
 
 
-def _expand(x, idx, d, E1, g1, energy_fn, max_doublings: int = 8):
+def _line_search(state: NewtonState, d: np.ndarray, energy_fn, extend: bool):
+    """Armijo backtracking along the descent direction d from α = 1 (evaluated with its
+    Hessian), extended (α = 2, 4, …) when ``extend`` and the full step is accepted.
+    Returns (x, E, g, H or None, α, max |α d|) or None."""
+    x, slope = state.x, d @ state.grad
+    alpha = 1.0
+    for _ in range(12):
+        xt = x + alpha * d
+        try:
+            Et, gt, Ht = energy_fn(xt, 2 if alpha == 1.0 else 1)
+        except FloatingPointError:  # an element inverted: shorten the step
+            alpha *= 0.5
+            continue
+        if Et <= state.energy + _ARMIJO * alpha * slope:
+            if alpha == 1.0 and extend:
+                xt, Et, gt, alpha, Ht = _expand(x, d, Et, gt, Ht, energy_fn)
+            return xt, Et, gt, Ht, alpha, float(alpha * np.max(np.abs(d)))
+        alpha *= 0.5
+    return None
+
+
+def _expand(x, d, E1, g1, H1, energy_fn, max_doublings: int = 8):
+    """Try α = 2, 4, … along d; returns (x, E, g, α, Hessian at x or None)."""
     best = (None, E1, g1, 1.0)
     alpha = 1.0
     for _ in range(max_doublings):
         alpha *= 2.0
-        xt = x.copy()
-        xt[idx] += alpha * d
+        xt = x + alpha * d
         try:
             Et, gt, _ = energy_fn(xt, 1)
         except FloatingPointError:
@@ -104,7 +130,5 @@ def _expand(x, idx, d, E1, g1, energy_fn, max_doublings: int = 8):
             break
         best = (xt, Et, gt, alpha)
     if best[0] is None:
-        xt = x.copy()
-        xt[idx] += d
-        return xt, E1, g1, 1.0
-    return best
+        return x + d, E1, g1, 1.0, H1
+    return (*best, None)

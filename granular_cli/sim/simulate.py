@@ -205,6 +205,7 @@ def simulate(scene: Scene) -> Result:
     res = scene.resolution
     tol = res.force_tol * system.force_scale
     free = space.free_dofs(layout.n_dof)              # unit cell: node 0 of soft disc 0 pinned
+    system.pinned = np.flatnonzero(~free)
     theta = scene.loading.theta_deg
     Q = loading_frame(theta)
     hard_idx = layout.hard_points()
@@ -229,7 +230,7 @@ def simulate(scene: Scene) -> Result:
                 t0 = time.perf_counter()
                 xp = _predict(x_base, F_base, F, target - eps_base, v)
                 system.timings[space.name] += time.perf_counter() - t0
-                system.refresh(xp)
+                system.begin_increment(xp)
                 try:
                     xn, ok, its, hist = _solve_increment(system, xp, tol, res.max_iterations, free)
                     break

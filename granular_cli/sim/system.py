@@ -1,7 +1,10 @@
 """A scene's total energy: the sum of the pieces its effects brought in.
 
 ``System.energy(x, order)`` adds the pieces' energies, gradients and Hessian
-triplets (assembled once into CSR) and keeps the wall time spent in each effect.
+triplets (assembled once into CSC, ready for the factorisation) and keeps the wall
+time spent in each effect.  ``pinned`` dofs get a unit row and column (zero gradient),
+so the solver works on the whole matrix instead of slicing out the free block; every
+diagonal entry is stored, so the solver adds its damping in place.
 
 ``auto_refresh`` (Verlet-list rule, set by the fixture builder): the candidate lists are
 rebuilt before any evaluation at a point that moved more than half the smallest piece
@@ -35,7 +38,9 @@ class System:
     F_bar: np.ndarray = field(default_factory=lambda: np.eye(2))
     timings: dict = field(default_factory=lambda: defaultdict(float))
     auto_refresh: bool = False
+    pinned: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     _x_ref: np.ndarray | None = field(default=None, repr=False)
+    _pattern: tuple | None = field(default=None, repr=False)
 
     def refresh(self, x: np.ndarray) -> None:
         """Rebuild contact candidate lists at positions x (n_points, 2), once per increment."""
@@ -45,6 +50,14 @@ class System:
                 p.refresh(x, self.F_bar)
         self._x_ref = np.array(x, dtype=float, copy=True)
         self.timings[self.space.name] += time.perf_counter() - t0
+
+    def begin_increment(self, x: np.ndarray) -> None:
+        """A new increment starts from positions x: contact lists rebuilt, pieces that
+        measure motion within the increment (``anchor``: stabilisation) anchored there."""
+        self.refresh(x)
+        for p in self.pieces:
+            if hasattr(p, "anchor"):
+                p.anchor(x)
 
     def _keep_lists_valid(self, x: np.ndarray) -> None:
         margins = [p.margin for p in self.pieces if hasattr(p, "refresh") and hasattr(p, "margin")]
@@ -65,22 +78,64 @@ class System:
         return out
 
     def energy(self, xflat: np.ndarray, order: int = 2):
-        """(energy, gradient (n_dof,), Hessian csr (n_dof, n_dof) or None)."""
+        """(energy, gradient (n_dof,), Hessian csc (n_dof, n_dof) or None); pinned dofs have
+        zero gradient and a unit diagonal."""
         evs = self.evaluate(xflat.reshape(-1, 2), order)
         E = sum(e.energy for e in evs)
         g = np.sum([e.grad for e in evs], axis=0)
+        g[self.pinned] = 0.0
         H = None
         if order >= 2:
             t0 = time.perf_counter()
-            trip = [e.hess for e in evs if e.hess is not None]
-            rows = np.concatenate([t[0] for t in trip])
-            cols = np.concatenate([t[1] for t in trip])
-            vals = np.concatenate([t[2] for t in trip])
-            n = self.layout.n_dof
-            H = sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
+            H = self._assemble([e.hess for e in evs if e.hess is not None])
             self.timings["solver"] += time.perf_counter() - t0
         return E, g, H
+
+    def _assemble(self, trip) -> sp.csc_matrix:
+        """Triplets -> CSC.  A triplet set seen before (the same index arrays: the elements'
+        fixed connectivity) is summed onto its cached pattern with one bincount; the rest
+        (contacts, changing every evaluation) go through COO and are added."""
+        n = self.layout.n_dof
+        static = [t for t in trip if self._pattern is not None and t[0] is self._pattern[0]]
+        dynamic = [t for t in trip if not (self._pattern is not None and t[0] is self._pattern[0])]
+        if not static and trip and trip[0][0].size > 4 * n:      # first sight of the elements: cache them
+            self._pattern = self._build_pattern(trip[0][0], trip[0][1])
+            static, dynamic = [trip[0]], trip[1:]
+        pin = np.zeros(n, dtype=bool)
+        pin[self.pinned] = True
+        if static:
+            _, _, inv, indices, indptr, zero, unit = self._pattern
+            data = np.bincount(inv, weights=static[0][2], minlength=len(indices))
+            data[zero] = 0.0
+            data[unit] = 1.0
+        else:
+            diag = np.arange(n)
+            data, indices, indptr = np.where(pin, 1.0, 0.0), diag, np.arange(n + 1)
+        H = sp.csc_matrix((data, indices, indptr), shape=(n, n))
+        if dynamic:
+            rows = np.concatenate([t[0] for t in dynamic])
+            cols = np.concatenate([t[1] for t in dynamic])
+            vals = np.concatenate([t[2] for t in dynamic])
+            vals = np.where(pin[rows] | pin[cols], 0.0, vals)
+            H = (H + sp.coo_matrix((vals, (rows, cols)), shape=(n, n)).tocsc()).tocsc()
+        return H
+
+    def _build_pattern(self, rows: np.ndarray, cols: np.ndarray):
+        """(rows, cols, inverse map, CSC indices, indptr, positions zeroed by a pin, unit diagonal
+        positions) of a fixed triplet set plus the whole diagonal."""
+        n = self.layout.n_dof
+        diag = np.arange(n)
+        r, c = np.concatenate([rows, diag]), np.concatenate([cols, diag])
+        keys, inv = np.unique(c.astype(np.int64) * n + r, return_inverse=True)   # column-major order
+        kc, kr = keys // n, keys % n
+        indptr = np.concatenate([[0], np.cumsum(np.bincount(kc, minlength=n))])
+        pin = np.zeros(n, dtype=bool)
+        pin[self.pinned] = True
+        zero = np.flatnonzero(pin[kr] | pin[kc])
+        unit = np.flatnonzero(pin[kr] & (kr == kc))
+        return rows, cols, inv[: len(rows)], kr.astype(np.int32), indptr.astype(np.int32), zero, unit
 
     def dW_dF(self, x: np.ndarray) -> np.ndarray:
         """∂W/∂F̄ (2, 2) at fixed positions (N·mm/mm): the virial of the cross-cell forces."""
         return np.sum([e.dW_dF for e in self.evaluate(x, order=1)], axis=0)
+
