@@ -24,15 +24,16 @@ def scene(
     d_strain: float = typer.Option(0.01, "--d-strain", help="Largest strain increment."),
     rings: int = typer.Option(None, "--rings", help="Mesh rings per soft disc (6·rings boundary nodes; "
                                                     "default 8 for a unit cell, 6 for a fixture)."),
-    mu: float = typer.Option(0.0, "--mu", help="Particle friction μ (the paper's FE used 0.1; the built-in "
-                                               "simulator supports μ = 0 only and refuses more)."),
+    mu: float = typer.Option(0.0, "--mu", help="Particle–particle friction μ (the paper's FE used 0.1)."),
+    mu_wall: float = typer.Option(None, "--mu-wall", help="Particle–wall friction of a fixture scene "
+                                                          "(default: --mu)."),
     seed: int = typer.Option(0, "--seed", help="Seed of the symmetry-breaking jitter."),
     force: bool = typer.Option(False, "--force", help="Overwrite an existing output."),
     json_out: bool = typer.Option(False, "--json", help="Print the scene as JSON as well."),
 ):
     """Build a periodic unit-cell scene from a design, or a fixture scene from a specimen
-    (materials copied from the database).  --mu is the particle friction for a unit cell and
-    the wall friction for a fixture; both must be 0 to simulate.
+    (materials copied from the database).  --mu is the particle friction, --mu-wall the
+    fixture's wall friction (default: the same μ); μ > 0 brings in the friction effect.
 
     Example:  granular scene design.json --cells 1x1 --strain -0.3 -o scene.json
               granular scene specimen.json --strain -0.2 -o fixture.json
@@ -59,7 +60,8 @@ def scene(
                              f"{doc.cells[0]}x{doc.cells[1]} periods (valid: leave --cells out)")
         res = SceneResolution(rings=rings or FIXTURE_RINGS, max_iterations=FIXTURE_MAX_ITERATIONS)
         sc = scene_from_specimen(doc, get_material(doc.soft_material), get_material(doc.hard_material),
-                                 strain=strain, unload=unload, d_strain=d_strain, mu_wall=mu, resolution=res, seed=seed)
+                                 strain=strain, unload=unload, d_strain=d_strain, mu=mu,
+                                 mu_wall=mu if mu_wall is None else mu_wall, resolution=res, seed=seed)
         write_text(output, sc.to_json(), force=force)
         if json_out:
             return print_json(sc.model_dump(mode="json"))

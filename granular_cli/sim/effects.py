@@ -12,7 +12,7 @@ periodic-cell          unit-cell scenes                    space.PeriodicCell
 rigid-hard             E_hard / E0_soft ≥ RIGID_RATIO       layout (2 dof per disc)
 unloading              the strain path returns             path
 imperfections          the scene lists some (unit cells)   imperfections
-friction               μ > 0                               — unsupported
+friction               μ > 0                               friction (hard discs then turn: layout)
 walls                  fixture scenes                      fixture_space.FixtureSpace, walls
 deformable-hard        E_hard / E0_soft < RIGID_RATIO       — unsupported
 =====================  =================================  ==========================
@@ -23,7 +23,7 @@ from __future__ import annotations
 from ..documents import Scene, SceneMaterial
 from ..errors import InputError
 
-__all__ = ["RIGID_RATIO", "UnsupportedEffectError", "derive_effects", "soft_shear_modulus", "small_strain_modulus"]
+__all__ = ["RIGID_RATIO", "UnsupportedEffectError", "has_friction", "derive_effects", "soft_shear_modulus", "small_strain_modulus"]
 
 #: Hard discs are treated as rigid when E_hard / E0_soft is at least this.  At 100:1
 #: a hard disc's strain is ~1 % of the soft discs' for the same contact force, below
@@ -58,10 +58,6 @@ def derive_effects(scene: Scene) -> tuple[str, ...]:
     if scene.geometry == "unit-cell" and scene.parts:
         raise InputError(f"a unit-cell scene lists {len(scene.parts)} trimmed parts; valid: parts only in "
                          "fixture scenes (granular scene SPECIMEN.json)")
-    if scene.mu_particle > 0 or scene.mu_wall > 0:
-        mu = max(scene.mu_particle, scene.mu_wall)
-        raise UnsupportedEffectError(f"effect 'friction' (mu = {mu:g}) is not supported by the built-in simulator; "
-                                     "valid: mu = 0 (frictionless; run CalculiX decks for friction)")
     if soft.model not in ("mooney-rivlin", "neo-hookean"):
         raise UnsupportedEffectError(f"soft material {soft.name!r} is {soft.model}; the simulator's soft discs "
                                      "need mooney-rivlin or neo-hookean")
@@ -80,4 +76,11 @@ def derive_effects(scene: Scene) -> tuple[str, ...]:
         effects.append("unloading")
     if scene.imperfections:
         effects.append("imperfections")
+    if has_friction(scene):
+        effects.append("friction")
     return tuple(effects)
+
+
+def has_friction(scene: Scene) -> bool:
+    """μ > 0 somewhere the scene has contacts: between particles, or at the walls of a fixture."""
+    return scene.mu_particle > 0 or (scene.geometry == "fixture" and scene.mu_wall > 0)

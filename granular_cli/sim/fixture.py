@@ -14,7 +14,8 @@ import numpy as np
 
 from ..documents import Scene
 from ..errors import InputError
-from .effects import soft_shear_modulus
+from .effects import has_friction, soft_shear_modulus
+from .friction import Friction
 from .elasticity import SoftElasticity
 from .fixture_space import FixtureSpace
 from .hard_contact import HardHardContact, NodeCircleContact
@@ -54,7 +55,8 @@ def build_fixture_system(scene: Scene) -> tuple[System, np.ndarray]:
     bound = np.array([np.linalg.norm(b - b[0], axis=1).max() for b in bodies])
     layout = Layout(unit, centres, bound,
                     np.array([(d.x, d.y) for d in hard], dtype=float).reshape(-1, 2),
-                    np.array([d.radius for d in hard], dtype=float), soft_reference=soft_ref)
+                    np.array([d.radius for d in hard], dtype=float), soft_reference=soft_ref,
+                    rotations=has_friction(scene))
     space = FixtureSpace(W0, H0)
     m = scene.soft_material
     material = MooneyRivlinPS(m.C10_MPa, m.C01_MPa or 0.0, m.D1_per_MPa)
@@ -65,18 +67,21 @@ def build_fixture_system(scene: Scene) -> tuple[System, np.ndarray]:
     k_node = np.full(len(unit.boundary), res.penalty * G0)
     margin = 0.25 * R
     w_soft, w_hard = h / res.penalty, h / res.penalty_hard
-    pieces = [SoftElasticity(layout, material),
-              NodeCircleContact(layout, space, k_node, margin, w_soft),
-              HardHardContact(layout, space, res.penalty_hard * G0, margin, w_hard),
-              NodeSegmentContact(layout, space, k_node, margin, depth=0.25 * R, width=w_soft),
-              Walls(layout, space, res.penalty * G0, res.penalty_hard * G0, w_soft)]
+    contact = [NodeCircleContact(layout, space, k_node, margin, w_soft),
+               HardHardContact(layout, space, res.penalty_hard * G0, margin, w_hard),
+               NodeSegmentContact(layout, space, k_node, margin, depth=0.25 * R, width=w_soft)]
+    walls = Walls(layout, space, res.penalty * G0, res.penalty_hard * G0, w_soft)
+    pieces = [SoftElasticity(layout, material), *contact, walls]
+    if has_friction(scene):
+        pieces.append(Friction(space, [(c, scene.mu_particle) for c in contact] + [(walls, scene.mu_wall)],
+                               eps=w_soft))
     system = System(layout, space, pieces, auto_refresh=True)   # bodies may travel > margin per increment
     x = layout.reference_points()
     if scene.perturbation_mm > 0:
         rng = np.random.default_rng(scene.seed)
         x[: layout.n_soft_nodes] += np.repeat(rng.standard_normal((layout.n_soft, 2)) * scene.perturbation_mm,
                                               layout.n_mesh, axis=0)
-        x[layout.n_soft_nodes:] += rng.standard_normal((layout.n_hard, 2)) * scene.perturbation_mm
+        x[layout.hard_points()] += rng.standard_normal((layout.n_hard, 2)) * scene.perturbation_mm
     system.force_scale = G0 * h
     return system, x
 

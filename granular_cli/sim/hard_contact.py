@@ -12,6 +12,7 @@ import numpy as np
 
 from .contact_laws import smooth_penalty
 from .evaluation import Evaluation, block_triplets, point_dofs
+from .friction import FrictionalContacts, perp
 from .layout import Layout
 from .space import PeriodicCell
 
@@ -86,6 +87,15 @@ class NodeCircleContact:
         E, grad, hess, dEds, _ = pair_terms(x, self.p, self.q, s, self.reach, self.k, self.width, 2 * len(x), order)
         return Evaluation(E, grad, hess, self.space.virial(dEds, self.n))
 
+    def frictional_contacts(self, x: np.ndarray, F_bar: np.ndarray) -> FrictionalContacts:
+        """Node p on the rim of disc q at the contact point c + r u: slip of the node over the
+        rim, t·(Δp − Δc − Δs) − Δ(rφ), t = perp(u)."""
+        lam, u, act = _normal_forces(x, self.p, self.q, self.space.shifts(F_bar, self.n), self.reach, self.k,
+                                     self.width)
+        rot = self.layout.rotation_points()[self.q[act] - self.layout.n_soft_nodes]
+        return FrictionalContacts.build(lam, perp(u), [(self.p[act], 1.0), (self.q[act], -1.0)],
+                                        [(rot, -1.0)], self.n[act])
+
 
 class HardHardContact:
     """Rigid hard disc against rigid hard disc (effect ``contact``)."""
@@ -113,3 +123,20 @@ class HardHardContact:
         E, grad, hess, dEds, _ = pair_terms(x, self.p, self.q, s, self.reach,
                                             np.full(len(self.p), self.kk), self.width, 2 * len(x), order)
         return Evaluation(E, grad, hess, self.space.virial(dEds, self.n))
+
+    def frictional_contacts(self, x: np.ndarray, F_bar: np.ndarray) -> FrictionalContacts:
+        """Discs p and q (u from q to p): slip t·(Δc_p − Δc_q − Δs) − Δ(r_p φ_p) − Δ(r_q φ_q)."""
+        lam, u, act = _normal_forces(x, self.p, self.q, self.space.shifts(F_bar, self.n), self.reach,
+                                     np.full(len(self.p), self.kk), self.width)
+        rot, ns = self.layout.rotation_points(), self.layout.n_soft_nodes
+        return FrictionalContacts.build(lam, perp(u), [(self.p[act], 1.0), (self.q[act], -1.0)],
+                                        [(rot[self.p[act] - ns], -1.0), (rot[self.q[act] - ns], -1.0)], self.n[act])
+
+
+def _normal_forces(x, p, q, shift, reach, k, width):
+    """(λ (m,) N/mm, unit normals u (m, 2) from q to p, mask of the m pairs pressing)."""
+    d = x[p] - x[q] - shift
+    dist = np.linalg.norm(d, axis=1)
+    _, de, _ = smooth_penalty(dist - reach, k, width)
+    act = de < 0.0
+    return -de[act], d[act] / np.maximum(dist[act], 1e-300)[:, None], act

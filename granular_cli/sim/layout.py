@@ -1,7 +1,10 @@
 """Degrees of freedom of a scene: soft-disc nodes, then hard-disc centres (mm, current).
 
 Soft discs are FE meshes (2 dof per node); hard discs are rigid and, frictionless,
-need only their centre (2 dof) — their rotation does no work.
+need only their centre (2 dof) — their rotation does no work.  With friction
+(``rotations``) each hard disc also turns: one more point per disc, after all the
+centres, whose x is the arc length r·φ (mm) its rim has turned through and whose y is
+pinned — the positions stay an (n_points, 2) array and rotations never map affinely.
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ class Layout:
     hard_centres: np.ndarray
     hard_radii: np.ndarray
     soft_reference: np.ndarray | None = None
+    rotations: bool = False
 
     @property
     def n_mesh(self) -> int:
@@ -51,8 +55,17 @@ class Layout:
         return self.n_soft * self.n_mesh
 
     @property
-    def n_points(self) -> int:
+    def n_rot(self) -> int:
+        return self.n_hard if self.rotations else 0
+
+    @property
+    def n_geometric(self) -> int:
+        """Points that are positions (soft nodes and hard centres): the ones F̄ maps."""
         return self.n_soft_nodes + self.n_hard
+
+    @property
+    def n_points(self) -> int:
+        return self.n_soft_nodes + self.n_hard + self.n_rot
 
     @property
     def n_dof(self) -> int:
@@ -60,11 +73,12 @@ class Layout:
 
     def reference_points(self) -> np.ndarray:
         """(n_points, 2) undeformed positions, mm."""
+        rot = np.zeros((self.n_rot, 2))
         if self.soft_reference is not None:
-            return np.vstack([self.soft_reference, self.hard_centres])
+            return np.vstack([self.soft_reference, self.hard_centres, rot])
         unit = self.mesh.nodes / np.linalg.norm(self.mesh.nodes[self.mesh.boundary[0]])
         soft = (self.soft_centres[:, None, :] + self.soft_radii[:, None, None] * unit[None]).reshape(-1, 2)
-        return np.vstack([soft, self.hard_centres])
+        return np.vstack([soft, self.hard_centres, rot])
 
     def body_nodes(self, b: int) -> np.ndarray:
         return b * self.n_mesh + np.arange(self.n_mesh)
@@ -79,3 +93,9 @@ class Layout:
 
     def hard_points(self) -> np.ndarray:
         return self.n_soft_nodes + np.arange(self.n_hard)
+
+    def rotation_points(self) -> np.ndarray:
+        """(n_hard,) global point index of each hard disc's rotation (−1 without ``rotations``)."""
+        if not self.rotations:
+            return np.full(self.n_hard, -1, dtype=np.int64)
+        return self.n_soft_nodes + self.n_hard + np.arange(self.n_hard)

@@ -62,18 +62,13 @@ def step(state: NewtonState, energy_fn) -> NewtonState:
     x, free = state.x, state.free
     H = state.hess if state.hess is not None else energy_fn(x, 2)[2]
     g = np.where(free, state.grad, 0.0)
-    n = len(x)
-    col = np.repeat(np.arange(n), np.diff(H.indptr))
-    pos = np.flatnonzero(H.indices == col)               # every diagonal entry is stored
-    diag = np.abs(H.data[pos])
-    floor = max(float(diag[free[H.indices[pos]]].mean()), 1e-30)
+    diag = np.abs(H.diagonal())
+    floor = max(float(diag[free].mean()), 1e-30)
     D = np.maximum(diag, 1e-3 * floor)
     mu = state.mu
     while mu <= _MU_MAX:
-        data = H.data.copy()
-        data[pos] += mu * D
         try:
-            d = _factor(sp.csc_matrix((data, H.indices, H.indptr), shape=H.shape)).solve(-g)
+            d = _factor((H + sp.diags(mu * D, format="csc")).tocsc()).solve(-g)
         except RuntimeError:                                # exactly singular: damp more
             d = None
         if d is not None and np.all(np.isfinite(d)):

@@ -25,8 +25,8 @@ def scene_from_design(design: Design, soft, hard, *, cells: tuple[int, int] = (1
     ``soft``, ``hard`` : material models (``granular_cli.materials``) for L and S discs.
     ``strain`` : target engineering strain along θ (default: the design's).
     ``unload`` : return to ε = 0 after the target (reversibility).
-    ``mu`` : particle–particle friction (the paper's FE used 0.1; the built-in
-    simulator models frictionless contact only and refuses μ > 0 rather than drop it).
+    ``mu`` : particle–particle friction (the paper's FE used 0.1); μ > 0 brings in the
+    ``friction`` effect (sim/friction.py).
     """
     m1, m2 = cells
     if m1 < 1 or m2 < 1:

@@ -21,9 +21,10 @@ from ..documents import Scene
 from ..errors import InputError, SolverError
 from ..geometry.loading import applied_gradient, loading_frame
 from . import minimiser
-from .effects import derive_effects, soft_shear_modulus
+from .effects import derive_effects, has_friction, soft_shear_modulus
 from .elasticity import SoftElasticity
 from .fixture import build_fixture_system, fixture_pattern_matcher
+from .friction import Friction
 from .hard_contact import HardHardContact, NodeCircleContact
 from .hyperelastic import MooneyRivlinPS
 from .imperfections import apply_imperfections
@@ -141,7 +142,7 @@ def build_system(scene: Scene) -> tuple[System, np.ndarray]:
         raise InputError("scene has no soft (L) disc; the simulator needs at least one")
     res = scene.resolution
     mesh = disc_mesh(1.0, res.rings)
-    layout = Layout(mesh, disc_c[soft], disc_r[soft], disc_c[hard], disc_r[hard])
+    layout = Layout(mesh, disc_c[soft], disc_r[soft], disc_c[hard], disc_r[hard], rotations=has_friction(scene))
     L0 = np.column_stack([scene.a1, scene.a2])
     if abs(np.linalg.det(L0)) <= 0:
         raise InputError(f"scene cell a1 = {scene.a1}, a2 = {scene.a2} is degenerate")
@@ -155,10 +156,12 @@ def build_system(scene: Scene) -> tuple[System, np.ndarray]:
     margin = 0.25 * R
     # smoothing width of the contact law: the penetration a node force G0·h causes
     w_soft, w_hard = h / res.penalty, h / res.penalty_hard
-    pieces = [SoftElasticity(layout, material),
-              NodeCircleContact(layout, space, k_node, margin, w_soft),
-              HardHardContact(layout, space, res.penalty_hard * G0, margin, w_hard),
-              NodeSegmentContact(layout, space, k_node, margin, depth=0.25 * R, width=w_soft)]
+    contact = [NodeCircleContact(layout, space, k_node, margin, w_soft),
+               HardHardContact(layout, space, res.penalty_hard * G0, margin, w_hard),
+               NodeSegmentContact(layout, space, k_node, margin, depth=0.25 * R, width=w_soft)]
+    pieces = [SoftElasticity(layout, material), *contact]
+    if has_friction(scene):
+        pieces.append(Friction(space, [(c, scene.mu_particle) for c in contact], eps=w_soft))
     system = System(layout, space, pieces)
     x = layout.reference_points()
     if scene.perturbation_mm > 0:
@@ -166,7 +169,7 @@ def build_system(scene: Scene) -> tuple[System, np.ndarray]:
         jit_soft = rng.standard_normal((layout.n_soft, 2)) * scene.perturbation_mm
         jit_hard = rng.standard_normal((layout.n_hard, 2)) * scene.perturbation_mm
         x[: layout.n_soft_nodes] += np.repeat(jit_soft, layout.n_mesh, axis=0)
-        x[layout.n_soft_nodes:] += jit_hard
+        x[layout.hard_points()] += jit_hard
     system.force_scale = G0 * h
     return system, x
 
@@ -189,10 +192,12 @@ def _solve_increment(system: System, x: np.ndarray, tol: float, max_it: int, fre
     return state.x.reshape(-1, 2), ok, state.iterations, np.array(energies)
 
 
-def _predict(x: np.ndarray, F_old: np.ndarray, F_new: np.ndarray, d_eps: float, velocity):
-    """Warm start: affine map of the converged state plus the last increment's
-    non-affine rate (secant) times the strain step."""
-    xp = x @ (F_new @ np.linalg.inv(F_old)).T
+def _predict(x: np.ndarray, F_old: np.ndarray, F_new: np.ndarray, d_eps: float, velocity, n_geometric: int):
+    """Warm start: affine map of the converged state's positions (the first n_geometric
+    points; rotations are not mapped) plus the last increment's non-affine rate (secant)
+    times the strain step."""
+    xp = x.copy()
+    xp[:n_geometric] = x[:n_geometric] @ (F_new @ np.linalg.inv(F_old)).T
     return xp if velocity is None else xp + velocity * d_eps
 
 
@@ -205,6 +210,8 @@ def simulate(scene: Scene) -> Result:
     res = scene.resolution
     tol = res.force_tol * system.force_scale
     free = space.free_dofs(layout.n_dof)              # unit cell: node 0 of soft disc 0 pinned
+    if layout.rotations:
+        free[2 * layout.rotation_points() + 1] = False   # a rotation point's y is not a dof
     system.pinned = np.flatnonzero(~free)
     theta = scene.loading.theta_deg
     Q = loading_frame(theta)
@@ -228,9 +235,9 @@ def simulate(scene: Scene) -> Result:
             system.F_bar = F
             for v in (velocity, None):       # the secant predictor can invert an element: then affine
                 t0 = time.perf_counter()
-                xp = _predict(x_base, F_base, F, target - eps_base, v)
+                xp = _predict(x_base, F_base, F, target - eps_base, v, layout.n_geometric)
                 system.timings[space.name] += time.perf_counter() - t0
-                system.begin_increment(xp)
+                system.begin_increment(xp, x_base, F_base)
                 try:
                     xn, ok, its, hist = _solve_increment(system, xp, tol, res.max_iterations, free)
                     break
@@ -246,7 +253,7 @@ def simulate(scene: Scene) -> Result:
             if not ok:
                 done_ok = False
             if ok:
-                velocity = (xn - x_base @ (F @ np.linalg.inv(F_base)).T) / (target - eps_base)
+                velocity = (xn - _predict(x_base, F_base, F, 0.0, None, layout.n_geometric)) / (target - eps_base)
             x_base, F_base, eps_base = xn, F, target
             sub.pop(0)
         x, F_prev, eps_prev = x_base, F_base, eps_base

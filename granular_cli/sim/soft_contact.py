@@ -19,6 +19,7 @@ import numpy as np
 
 from .contact_laws import smooth_penalty
 from .evaluation import Evaluation, block_triplets, point_dofs
+from .friction import FrictionalContacts
 from .layout import Layout
 from .space import PeriodicCell
 
@@ -79,6 +80,25 @@ class NodeSegmentContact:
         r = np.arange(len(q))
         act = inside & (dist[r, k] < self.depth)
         return act, q, ia[r, k], ib[r, k], t[r, k]
+
+    def frictional_contacts(self, x: np.ndarray, F_bar: np.ndarray) -> FrictionalContacts:
+        """Node p on segment (a, b) at its nearest point a + t(b − a): slip along the segment,
+        τ·(Δp − Δs − (1 − t)Δa − tΔb), τ = (b − a)/|b − a|."""
+        if len(self.rows_p) == 0:
+            return FrictionalContacts.empty()
+        act, q, ia, ib, t = self._active(x, F_bar)
+        q, ia, ib, t = q[act], ia[act], ib[act], t[act]
+        a, b = x[ia], x[ib]
+        e = b - a
+        tau = e / np.linalg.norm(e, axis=1)[:, None]
+        c = a + t[:, None] * e
+        inside_gap = -np.linalg.norm(q - c, axis=1)            # the node is inside the target: g ≤ 0
+        _, de, _ = smooth_penalty(inside_gap, self.rows_k[act], self.width)
+        press = de < 0.0
+        p, n = self.rows_p[act][press], self.rows_n[act][press]
+        t = t[press]
+        return FrictionalContacts.build(-de[press], tau[press], [(p, 1.0), (ia[press], -(1.0 - t)), (ib[press], -t)],
+                                        [], n)
 
     def evaluate(self, x: np.ndarray, F_bar: np.ndarray, order: int = 2) -> Evaluation:
         n_dof = 2 * len(x)

@@ -30,20 +30,21 @@ FIXTURE_RINGS = 6
 
 
 def scene_from_specimen(specimen: Specimen, soft, hard, *, strain: float | None = None, unload: bool = False,
-                        d_strain: float = 0.01, mu_wall: float = 0.0, resolution: SceneResolution | None = None,
-                        seed: int = 0) -> Scene:
+                        d_strain: float = 0.01, mu: float = 0.0, mu_wall: float = 0.0,
+                        resolution: SceneResolution | None = None, seed: int = 0) -> Scene:
     """The fixture scene of ``specimen`` (``fabrication.make_specimen``).
 
     ``soft``, ``hard`` : material models (``granular_cli.materials``).
     ``strain`` : target ε_eng = plate displacement / H0 (default: the design's strain).
-    ``mu_wall`` : wall friction; the built-in simulator is frictionless and refuses μ > 0.
+    ``mu``, ``mu_wall`` : particle–particle and particle–wall friction (the paper's table: 0.1 each).
     ``resolution`` : default ``SceneResolution(rings=FIXTURE_RINGS, max_iterations=FIXTURE_MAX_ITERATIONS)``.
     """
     target = specimen.design.strain if strain is None else strain
     if not math.isfinite(target) or not -0.6 <= target < 0:
         raise InputError(f"strain = {target:g} must be compressive, in [-0.6, 0)")
-    if not math.isfinite(mu_wall) or mu_wall < 0:
-        raise InputError(f"mu_wall = {mu_wall:g} must be a friction coefficient ≥ 0")
+    for name, value in (("mu", mu), ("mu_wall", mu_wall)):
+        if not math.isfinite(value) or value < 0:
+            raise InputError(f"{name} = {value:g} must be a friction coefficient ≥ 0")
     discs, parts = [], []
     for p in specimen.parts:
         if p.kind == "hard" and p.shape != "full":
@@ -66,7 +67,7 @@ def scene_from_specimen(specimen: Specimen, soft, hard, *, strain: float | None 
         cells=specimen.cells, a1=(specimen.width_mm, 0.0), a2=(0.0, specimen.height_mm),
         discs=tuple(discs), parts=tuple(parts), thickness_mm=specimen.thickness_mm,
         soft_material=scene_material(soft), hard_material=scene_material(hard),
-        mu_particle=0.0, mu_wall=mu_wall,
+        mu_particle=mu, mu_wall=mu_wall,
         loading=SceneLoading(theta_deg=90.0, path=path, d_strain=d_strain),
         resolution=resolution or SceneResolution(rings=FIXTURE_RINGS, max_iterations=FIXTURE_MAX_ITERATIONS), seed=seed,
     )

@@ -3,8 +3,7 @@
 ``System.energy(x, order)`` adds the pieces' energies, gradients and Hessian
 triplets (assembled once into CSC, ready for the factorisation) and keeps the wall
 time spent in each effect.  ``pinned`` dofs get a unit row and column (zero gradient),
-so the solver works on the whole matrix instead of slicing out the free block; every
-diagonal entry is stored, so the solver adds its damping in place.
+so the solver works on the whole matrix instead of slicing out the free block.
 
 ``auto_refresh`` (Verlet-list rule, set by the fixture builder): the candidate lists are
 rebuilt before any evaluation at a point that moved more than half the smallest piece
@@ -51,13 +50,16 @@ class System:
         self._x_ref = np.array(x, dtype=float, copy=True)
         self.timings[self.space.name] += time.perf_counter() - t0
 
-    def begin_increment(self, x: np.ndarray) -> None:
-        """A new increment starts from positions x: contact lists rebuilt, pieces that
-        measure motion within the increment (``anchor``: stabilisation) anchored there."""
-        self.refresh(x)
+    def begin_increment(self, x_pred: np.ndarray, x_start: np.ndarray, F_start: np.ndarray) -> None:
+        """An increment from the converged state (x_start, F_start), Newton starting at
+        x_pred: pieces that lag the start state (``anchor``: friction) read it through
+        the candidate lists that hold its contacts, then the lists are rebuilt at x_pred."""
         for p in self.pieces:
             if hasattr(p, "anchor"):
-                p.anchor(x)
+                t0 = time.perf_counter()
+                p.anchor(x_start, F_start)
+                self.timings[p.name] += time.perf_counter() - t0
+        self.refresh(x_pred)
 
     def _keep_lists_valid(self, x: np.ndarray) -> None:
         margins = [p.margin for p in self.pieces if hasattr(p, "refresh") and hasattr(p, "margin")]

@@ -20,6 +20,7 @@ import numpy as np
 
 from .contact_laws import smooth_penalty
 from .evaluation import Evaluation
+from .friction import FrictionalContacts
 from .fixture_space import FixtureSpace
 from .layout import Layout
 
@@ -45,6 +46,8 @@ class Walls:
         self.reach = np.concatenate([np.zeros(bn.size), layout.hard_radii])
         self.k = np.concatenate([np.broadcast_to(np.asarray(k_soft, dtype=float), bn.shape).ravel(),
                                  np.full(len(hp), float(k_hard))])
+        rot = layout.rotation_points()
+        self.rot = np.concatenate([np.full(bn.size, -1, dtype=np.int64), rot])   # −1: a soft node, no rotation
 
     def gaps(self, x: np.ndarray, F_bar: np.ndarray) -> np.ndarray:
         """(4, k) gaps (mm) of every boundary node and hard disc to each wall (``WALLS`` order)."""
@@ -56,6 +59,23 @@ class Walls:
         """f_plate (N/mm of thickness): the force the specimen pushes the plate up with (≥ 0)."""
         _, de, _ = smooth_penalty(self.gaps(x, F_bar)[3], self.k, self.width)
         return float(-de.sum())
+
+    def frictional_contacts(self, x: np.ndarray, F_bar: np.ndarray) -> FrictionalContacts:
+        """Slip along the wall, t = perp(ν) (ν its inward normal): t·Δp for a soft node,
+        t·Δc − Δ(rφ) for a hard disc (its rim point on the wall turns with it)."""
+        _, de, _ = smooth_penalty(self.gaps(x, F_bar).ravel(), np.tile(self.k, 4), self.width)
+        de = de.reshape(4, -1)
+        sets = []
+        for w, (_, axis, sign) in enumerate(WALLS):
+            act = de[w] < 0.0
+            nu = np.zeros(2)
+            nu[axis] = sign
+            t = np.broadcast_to(np.array([-nu[1], nu[0]]), (int(act.sum()), 2))
+            rot = self.rot[act]
+            sets.append(FrictionalContacts.build(-de[w, act], t, [(self.points[act], 1.0)],
+                                                 [(rot, np.where(rot >= 0, -1.0, 0.0))],
+                                                 np.zeros((int(act.sum()), 2), dtype=np.int64)))
+        return FrictionalContacts.concat(sets)
 
     def evaluate(self, x: np.ndarray, F_bar: np.ndarray, order: int = 2) -> Evaluation:
         n_dof = 2 * len(x)

@@ -1,0 +1,103 @@
+"""Friction (effect ``friction``): the lagged Coulomb potential's derivatives, its Coulomb
+bound, its μ → 0 limit and its effect on the paper's cell."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from granular_cli.documents import SceneResolution
+from granular_cli.geometry.design import make_design
+from granular_cli.geometry.loading import applied_gradient
+from granular_cli.materials import shipped_material
+from granular_cli.sim import build_system, scene_from_design, simulate
+from granular_cli.sim.friction import huber
+
+SOFT, HARD = shipped_material("DM60"), shipped_material("VeroWhite")
+
+
+def _anchored(mu=0.3):
+    """A crowded cell (every contact kind pressing) with friction anchored there."""
+    sc = scene_from_design(make_design(), SOFT, HARD, strain=-0.3, mu=mu)
+    system, x = build_system(sc)
+    L = system.layout
+    F = applied_gradient(30.0, -0.45)
+    X = x.copy()
+    x[: L.n_geometric] = X[: L.n_geometric] @ F.T
+    for b in range(L.n_soft):
+        idx = L.body_nodes(b)
+        x[idx] = x[idx[0]] + 0.99 * (X[idx] - X[idx[0]])
+    x[: L.n_geometric] += 0.01 * np.random.default_rng(0).standard_normal((L.n_geometric, 2))
+    system.F_bar = F
+    system.refresh(x)
+    system.begin_increment(x, x, F)
+    friction = next(p for p in system.pieces if p.name == "friction")
+    return system, friction, x, F
+
+
+def test_friction_is_an_effect_and_hard_discs_turn():
+    sc = scene_from_design(make_design(), SOFT, HARD, strain=-0.3, mu=0.1)
+    system, x = build_system(sc)
+    assert "friction" in simulate(sc.model_copy(update={"loading": sc.loading.model_copy(update={"path": (-0.02,)})})).effects
+    L = system.layout
+    assert L.rotations and L.n_points == L.n_soft_nodes + 2 * L.n_hard
+    assert not build_system(scene_from_design(make_design(), SOFT, HARD, strain=-0.3))[0].layout.rotations
+
+
+@pytest.mark.parametrize("scale", [4e-3, 0.05])          # stuck and slipping; mostly slipping
+def test_friction_derivatives_match_finite_differences(scale):
+    system, friction, x0, F = _anchored()
+    c = friction.c
+    assert len(c.lam) > 20 and (c.rot[c.v != 0] >= 0).all()   # node–disc and disc–disc contacts turn discs
+    n = x0.size
+    rng = np.random.default_rng(2)
+    x = x0 + scale * rng.standard_normal(x0.shape)
+    x[system.layout.rotation_points(), 1] = 0.0
+    u = friction.slip(x, F)
+    stick = np.abs(u) <= friction.eps
+    assert 0 < stick.sum() < len(u) or scale > 0.01     # both regimes at the small scale
+    ev = friction.evaluate(x, F, 2)
+    v = rng.standard_normal(n)
+    h = 1e-7
+    up = friction.evaluate((x.ravel() + h * v).reshape(-1, 2), F, 1)
+    dn = friction.evaluate((x.ravel() - h * v).reshape(-1, 2), F, 1)
+    # central differences of a C¹, piecewise-quadratic function: exact up to rounding
+    assert (up.energy - dn.energy) / (2 * h) == pytest.approx(ev.grad @ v, rel=1e-6)
+    if ev.hess is not None:
+        H = sp.csr_matrix((ev.hess[2], (ev.hess[0], ev.hess[1])), shape=(n, n))
+        assert abs(H - H.T).max() <= 1e-12 * abs(H).max()           # symmetric up to summation rounding
+        Hv = H @ v
+        assert np.linalg.norm((up.grad - dn.grad) / (2 * h) - Hv) < 1e-5 * np.linalg.norm(Hv)
+        assert np.linalg.eigvalsh(H.toarray()[np.ix_(*[np.unique(ev.hess[0])] * 2)]).min() > -1e-9  # convex
+    dF = 1e-7 * np.array([[0.3, -0.2], [0.1, 0.4]])
+    dW = (friction.evaluate(x, F + dF, 1).energy - friction.evaluate(x, F - dF, 1).energy) / 2
+    assert dW == pytest.approx(np.sum(ev.dW_dF * dF), rel=1e-5, abs=1e-14)
+
+
+def test_slipping_contacts_carry_exactly_the_coulomb_force():
+    system, friction, x0, F = _anchored(mu=0.25)
+    x = x0 + 0.5 * np.random.default_rng(3).standard_normal(x0.shape)   # slip ≫ ε everywhere
+    u = friction.slip(x, F)
+    c = friction.c
+    assert np.all(np.abs(u) > friction.eps)
+    ev = friction.evaluate(x, F, 2)
+    assert ev.energy == pytest.approx(np.sum(c.mu * c.lam * (np.abs(u) - 0.5 * friction.eps)), rel=1e-12)
+    assert ev.hess is None                                   # no stick stiffness once slipping
+    H, dH, d2H = huber(np.array([-2.0, -1.0, 0.0, 0.5, 1.0, 3.0]), 1.0)
+    np.testing.assert_allclose(dH, [-1.0, -1.0, 0.0, 0.5, 1.0, 1.0])   # |force| ≤ μλ, = μλ in slip
+    np.testing.assert_allclose(H, [1.5, 0.5, 0.0, 0.125, 0.5, 2.5])   # C¹ at |u| = ε
+
+
+def test_mu_to_zero_is_frictionless_and_friction_stiffens_the_cell():
+    def run(mu):
+        sc = scene_from_design(make_design(), SOFT, HARD, strain=-0.1, mu=mu, resolution=SceneResolution(rings=6))
+        return simulate(sc)
+
+    r0, tiny, r1 = run(0.0), run(1e-9), run(0.1)
+    assert r0.converged.all() and tiny.converged.all() and r1.converged.all()
+    # μ = 1e-9: forces differ by 1e-9 μλ, far inside the Newton tolerance (1e-6 G0 h)
+    np.testing.assert_allclose(tiny.stress_MPa, r0.stress_MPa, rtol=1e-4, atol=1e-7)
+    # sliding at the contacts costs work: the stress is higher from the first increments on
+    assert np.all(r1.stress_MPa[2:] < r0.stress_MPa[2:])
+    for hist in r1.energy_histories:                        # Newton lowers E + D in every increment
+        for e in hist:
+            assert np.all(np.diff(e) <= 1e-12 * max(1.0, abs(e[0])))
