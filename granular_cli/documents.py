@@ -236,7 +236,9 @@ class SceneResolution(BaseModel):
     """Discretisation and solver settings.  ``rings``: rings of the soft-disc mesh
     (6·rings boundary nodes); ``force_tol``: Newton stops when every nodal force is
     below force_tol·G0·h (h = boundary node spacing); ``penalty``: contact stiffness
-    per boundary node in units of G0 (soft contacts) and ``penalty_hard`` for hard–hard."""
+    per boundary node in units of G0 (soft contacts) and ``penalty_hard`` for hard–hard;
+    ``smoothing``: the contact law's onset width in units of h/penalty (an accuracy
+    for time trade, docs/sim.md)."""
 
     model_config = ConfigDict(frozen=True, extra="forbid")
 
@@ -246,6 +248,7 @@ class SceneResolution(BaseModel):
     penalty: float = Field(default=100.0, gt=0)
     penalty_hard: float = Field(default=1000.0, gt=0)
     max_cutbacks: int = Field(default=4, ge=0)
+    smoothing: float = Field(default=1.0, gt=0, le=100)
 
 
 class ScenePart(BaseModel):

@@ -66,7 +66,7 @@ def build_fixture_system(scene: Scene) -> tuple[System, np.ndarray]:
     h = 2.0 * np.pi * R / len(unit.boundary)
     k_node = np.full(len(unit.boundary), res.penalty * G0)
     margin = 0.25 * R
-    w_soft, w_hard = h / res.penalty, h / res.penalty_hard
+    w_soft, w_hard = res.smoothing * h / res.penalty, res.smoothing * h / res.penalty_hard
     contact = [NodeCircleContact(layout, space, k_node, margin, w_soft),
                HardHardContact(layout, space, res.penalty_hard * G0, margin, w_hard),
                NodeSegmentContact(layout, space, k_node, margin, depth=0.25 * R, width=w_soft)]
@@ -74,7 +74,7 @@ def build_fixture_system(scene: Scene) -> tuple[System, np.ndarray]:
     pieces = [SoftElasticity(layout, material), *contact, walls]
     if has_friction(scene):
         pieces.append(Friction(space, [(c, scene.mu_particle) for c in contact] + [(walls, scene.mu_wall)],
-                               eps=w_soft))
+                               eps=h / res.penalty))
     system = System(layout, space, pieces, auto_refresh=True)   # bodies may travel > margin per increment
     x = layout.reference_points()
     if scene.perturbation_mm > 0:
@@ -83,6 +83,7 @@ def build_fixture_system(scene: Scene) -> tuple[System, np.ndarray]:
                                               layout.n_mesh, axis=0)
         x[layout.hard_points()] += rng.standard_normal((layout.n_hard, 2)) * scene.perturbation_mm
     system.force_scale = G0 * h
+    system.max_step = 0.5 * min(h, float(layout.hard_radii.min()) if layout.n_hard else h)
     return system, x
 
 

@@ -27,6 +27,7 @@ _ARMIJO = 1e-4
 _MU_MIN = 1e-10
 _MU_MAX = 1e6
 _MU_JUMP = 1e-4
+_FLOOR = 1e-3      # damping weight of a dof without stiffness, in units of the mean diagonal
 
 
 @dataclass(frozen=True)
@@ -55,16 +56,18 @@ def _factor(A: sp.csc_matrix):
                      options={"SymmetricMode": True})
 
 
-def step(state: NewtonState, energy_fn) -> NewtonState:
+def step(state: NewtonState, energy_fn, max_step: float = np.inf) -> NewtonState:
     """One damped Newton iteration.  The full step's trial point is evaluated with its
     Hessian (order 2): it is usually accepted, and the next iteration then starts from it
-    without evaluating the same point again."""
+    without evaluating the same point again.  No point moves more than ``max_step`` (mm)
+    in one iteration: a contact penalty only sees bodies that overlap, so a longer jump
+    could carry a rigid disc clean through a soft one."""
     x, free = state.x, state.free
     H = state.hess if state.hess is not None else energy_fn(x, 2)[2]
     g = np.where(free, state.grad, 0.0)
     diag = np.abs(H.diagonal())
     floor = max(float(diag[free].mean()), 1e-30)
-    D = np.maximum(diag, 1e-3 * floor)
+    D = np.maximum(diag, _FLOOR * floor)
     mu = state.mu
     while mu <= _MU_MAX:
         try:
@@ -77,7 +80,12 @@ def step(state: NewtonState, energy_fn) -> NewtonState:
             # d·g > 0: H + μD is indefinite and d leans on a direction of negative
             # curvature, uphill; −d goes down it, and the extension follows it out of
             # the saddle in a few doublings (instead of many damped steps)
-            trial = _line_search(state, d if slope < 0 else -d, energy_fn, extend=mu > _MU_MIN or slope > 0)
+            d = d if slope < 0 else -d
+            longest = float(np.max(np.abs(d)))
+            # too long: damp (μD limits the soft dofs — a rattler, a slipping disc's spin —
+            # far more than the stiff ones) rather than shrink the whole step
+            trial = None if longest > max_step else _line_search(
+                state, d, energy_fn, extend=mu > _MU_MIN or slope > 0, max_alpha=max_step / max(longest, 1e-300))
             if trial is not None:
                 xt, Et, gt, Ht, alpha, step_norm = trial
                 new_mu = max(mu / (10.0 * alpha), _MU_MIN) if alpha >= 1.0 else mu
@@ -89,7 +97,7 @@ def step(state: NewtonState, energy_fn) -> NewtonState:
     return replace(state, failed=True, iterations=state.iterations + 1, hess=H)
 
 
-def _line_search(state: NewtonState, d: np.ndarray, energy_fn, extend: bool):
+def _line_search(state: NewtonState, d: np.ndarray, energy_fn, extend: bool, max_alpha: float = np.inf):
     """Armijo backtracking along the descent direction d from α = 1 (evaluated with its
     Hessian), extended (α = 2, 4, …) when ``extend`` and the full step is accepted.
     Returns (x, E, g, H or None, α, max |α d|) or None."""
@@ -104,18 +112,20 @@ def _line_search(state: NewtonState, d: np.ndarray, energy_fn, extend: bool):
             continue
         if Et <= state.energy + _ARMIJO * alpha * slope:
             if alpha == 1.0 and extend:
-                xt, Et, gt, alpha, Ht = _expand(x, d, Et, gt, Ht, energy_fn)
+                xt, Et, gt, alpha, Ht = _expand(x, d, Et, gt, Ht, energy_fn, max_alpha)
             return xt, Et, gt, Ht, alpha, float(alpha * np.max(np.abs(d)))
         alpha *= 0.5
     return None
 
 
-def _expand(x, d, E1, g1, H1, energy_fn, max_doublings: int = 8):
-    """Try α = 2, 4, … along d; returns (x, E, g, α, Hessian at x or None)."""
+def _expand(x, d, E1, g1, H1, energy_fn, max_alpha: float = np.inf, max_doublings: int = 8):
+    """Try α = 2, 4, … ≤ max_alpha along d; returns (x, E, g, α, Hessian at x or None)."""
     best = (None, E1, g1, 1.0)
     alpha = 1.0
     for _ in range(max_doublings):
         alpha *= 2.0
+        if alpha > max_alpha:
+            break
         xt = x + alpha * d
         try:
             Et, gt, _ = energy_fn(xt, 1)

@@ -155,13 +155,13 @@ def build_system(scene: Scene) -> tuple[System, np.ndarray]:
     k_node = np.full(len(mesh.boundary), res.penalty * G0)      # per boundary node (uniform ring)
     margin = 0.25 * R
     # smoothing width of the contact law: the penetration a node force G0·h causes
-    w_soft, w_hard = h / res.penalty, h / res.penalty_hard
+    w_soft, w_hard = res.smoothing * h / res.penalty, res.smoothing * h / res.penalty_hard
     contact = [NodeCircleContact(layout, space, k_node, margin, w_soft),
                HardHardContact(layout, space, res.penalty_hard * G0, margin, w_hard),
                NodeSegmentContact(layout, space, k_node, margin, depth=0.25 * R, width=w_soft)]
     pieces = [SoftElasticity(layout, material), *contact]
     if has_friction(scene):
-        pieces.append(Friction(space, [(c, scene.mu_particle) for c in contact], eps=w_soft))
+        pieces.append(Friction(space, [(c, scene.mu_particle) for c in contact], eps=h / res.penalty))
     system = System(layout, space, pieces)
     x = layout.reference_points()
     if scene.perturbation_mm > 0:
@@ -171,6 +171,7 @@ def build_system(scene: Scene) -> tuple[System, np.ndarray]:
         x[: layout.n_soft_nodes] += np.repeat(jit_soft, layout.n_mesh, axis=0)
         x[layout.hard_points()] += jit_hard
     system.force_scale = G0 * h
+    system.max_step = 0.5 * min(h, float(layout.hard_radii.min()) if layout.n_hard else h)
     return system, x
 
 
@@ -180,7 +181,7 @@ def _solve_increment(system: System, x: np.ndarray, tol: float, max_it: int, fre
     state = minimiser.init(x.ravel(), fn, free)
     energies = [state.energy]
     while np.max(np.abs(state.grad)) > tol and state.iterations < max_it:
-        state = minimiser.step(state, fn)
+        state = minimiser.step(state, fn, system.max_step)
         if state.failed:
             break
         energies.append(state.energy)

@@ -37,6 +37,7 @@ class System:
     F_bar: np.ndarray = field(default_factory=lambda: np.eye(2))
     timings: dict = field(default_factory=lambda: defaultdict(float))
     auto_refresh: bool = False
+    max_step: float = np.inf          # mm a point may move per Newton iteration (minimiser.step)
     pinned: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     _x_ref: np.ndarray | None = field(default=None, repr=False)
     _pattern: tuple | None = field(default=None, repr=False)

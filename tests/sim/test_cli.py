@@ -23,10 +23,9 @@ def test_bad_input_exits_2_with_one_line(cli, tmp_path):
     cli("design", "-o", d)
     r = cli("scene", d, "--cells", "0x2", "-o", tmp_path / "s.json")
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--cells" in r.stderr
-    s = tmp_path / "mu.json"
-    assert cli("scene", d, "--mu", "0.1", "-o", s).returncode == 0
-    r = cli("simulate", s)
-    assert r.returncode == 2 and "friction" in r.stderr and r.stderr.count("\n") == 1
+    r = cli("scene", d, "--mu", "-0.1", "-o", tmp_path / "mu.json")
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "-0.1" in r.stderr
+    assert not (tmp_path / "mu.json").exists()
     r = cli("simulate", d)
     assert r.returncode == 2 and "scene" in r.stderr
 
@@ -46,9 +45,20 @@ def test_specimen_scene_is_a_fixture_and_simulates(cli, tmp_path):
     r = cli("scene", sp, "--cells", "2x2", "-o", tmp_path / "bad.json")
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--cells" in r.stderr
     m = tmp_path / "mu.json"
-    assert cli("scene", sp, "--mu", "0.1", "-o", m).returncode == 0
-    r = cli("simulate", m)
-    assert r.returncode == 2 and "friction" in r.stderr and r.stderr.count("\n") == 1
+    assert cli("scene", sp, "--mu", "0.1", "--mu-wall", "0.2", "-o", m).returncode == 0
+    doc = json.loads(m.read_text())
+    assert (doc["mu_particle"], doc["mu_wall"]) == (0.1, 0.2)
+
+
+def test_friction_scene_simulates_with_the_friction_effect(cli, tmp_path):
+    d, s = tmp_path / "design.json", tmp_path / "mu.json"
+    assert cli("design", "-o", d).returncode == 0
+    assert cli("scene", d, "--mu", "0.1", "--strain", "-0.05", "-o", s).returncode == 0
+    r = cli("simulate", s, "--json")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert "friction" in out["effects"] and "friction" in out["time_shares"]
+    assert all(out["converged"]) and out["stress_MPa"][-1] < 0
 
 
 def test_animate_writes_a_gif(tmp_path):

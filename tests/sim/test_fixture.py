@@ -85,9 +85,9 @@ def test_fixture_scene_of_the_paper_specimen_has_every_part(specimen, tmp_path):
     assert system.pieces[0].area.sum() == pytest.approx(soft_area, rel=0.006)
 
 
-def test_wall_friction_and_imperfections_are_refused(specimen):
-    with pytest.raises(UnsupportedEffectError, match="friction"):
-        derive_effects(scene_from_specimen(specimen, SOFT, HARD, mu_wall=0.1))
+def test_wall_friction_is_an_effect_and_imperfections_are_refused(specimen):
+    assert "friction" in derive_effects(scene_from_specimen(specimen, SOFT, HARD, mu_wall=0.1))
+    assert "friction" not in derive_effects(scene_from_specimen(specimen, SOFT, HARD))
     sc = scene_from_specimen(specimen, SOFT, HARD)
     from granular_cli.documents import SceneImperfection
 
@@ -218,12 +218,12 @@ def test_fixture_space_candidates_equal_brute_force():
     assert len(i) == 2 * len(brute)
 
 
-@pytest.mark.slow
-def test_paper_specimen_to_modest_strain_converges(specimen):
-    # ε = −0.03 at 4 rings (5622 dof): ≈ 1–2 min; the specimen is floppy there (σ_eng ≈ 0,
-    # docs/sim.md), which is what makes its increments cost 100–200 Newton iterations
+@pytest.mark.parametrize("mu", [0.0, 0.1])
+def test_paper_specimen_to_modest_strain_converges(specimen, mu):
+    # ε = −0.03 at 4 rings (5622 dof, + 66 rotations with friction): a few seconds; the specimen
+    # is floppy there (σ_eng ≈ 0, docs/sim.md), 25–120 Newton iterations per increment
     res = SceneResolution(rings=4, max_iterations=200)
-    r = simulate(scene_from_specimen(specimen, SOFT, HARD, strain=-0.03, resolution=res))
+    r = simulate(scene_from_specimen(specimen, SOFT, HARD, strain=-0.03, mu=mu, mu_wall=mu, resolution=res))
     assert r.converged.all(), r.strain[~r.converged]
     assert np.all(np.isfinite(r.stress_MPa)) and all(np.all(np.isfinite(f[1])) for f in r.frames)
     assert np.all(r.stress_MPa <= 1e-9)                                 # never tensile

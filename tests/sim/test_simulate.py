@@ -84,8 +84,7 @@ def test_effects_are_derived_from_the_scene():
 
 
 def test_unsupported_effects_are_errors_not_dropped():
-    with pytest.raises(UnsupportedEffectError, match="friction"):
-        simulate(paper_scene(mu=0.1))
+    assert derive_effects(paper_scene(mu=0.1))[-1] == "friction"     # supported now (test_friction.py)
     soft_hard = shipped_material("DM60")
     with pytest.raises(UnsupportedEffectError, match="deformable-hard"):
         derive_effects(scene_from_design(make_design(), SOFT, soft_hard))
