@@ -1,6 +1,6 @@
 """Built-in simulator: time of the paper's unit cell to ε = −0.3, and accuracy vs time.
 
-Run:  python benchmarks/bench_sim.py [--ccx RESULT.json ...] [--cells 1x1]
+Run:  python benchmarks/bench_sim.py [--ccx RESULT.json ...] [--cells 1x1] [--mu 0.1]
 
 1. The paper's scene (P8'->P7', χ = 0.4, θ = 30°, periodic primitive cell, default
    resolution) to ε = −0.3: wall time (best of 3, time.perf_counter), Newton
@@ -28,8 +28,8 @@ from granular_cli.sim import scene_from_design, simulate
 SOFT, HARD = shipped_material("DM60"), shipped_material("VeroWhite")
 
 
-def _scene(cells, strain, rings=8, d_strain=0.01):
-    return scene_from_design(make_design(), SOFT, HARD, cells=cells, strain=strain, d_strain=d_strain,
+def _scene(cells, strain, rings=8, d_strain=0.01, mu=0.0):
+    return scene_from_design(make_design(), SOFT, HARD, cells=cells, strain=strain, d_strain=d_strain, mu=mu,
                              resolution=SceneResolution(rings=rings))
 
 
@@ -55,10 +55,11 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--ccx", nargs="*", default=[], help="CalculiX unit-cell results (JSON)")
     ap.add_argument("--cells", default="1x1")
+    ap.add_argument("--mu", type=float, default=0.0, help="particle friction (compare with CalculiX runs of the same μ)")
     args = ap.parse_args()
     cells = tuple(int(c) for c in args.cells.split("x"))
 
-    dt, r = _best_of(_scene(cells, -0.3))
+    dt, r = _best_of(_scene(cells, -0.3, mu=args.mu))
     print(f"paper unit cell {args.cells} to ε = -0.3: {dt:.3f} s (best of 3), {r.n_dof} dof, "
           f"{int(r.iterations.sum())} Newton iterations in {len(r.strain)} increments, "
           f"first hard-hard touch ε = {r.first_touch_strain()}, σ_eng(-0.3) = {r.stress_MPa[-1]:.4f} MPa, "
@@ -68,14 +69,17 @@ def main() -> None:
     levels = [(4, 0.02), (6, 0.02), (6, 0.01), (8, 0.02), (8, 0.01), (12, 0.01), (16, 0.005)]
     runs = {}
     for rings, de in levels:
-        t, res = _best_of(_scene(cells, -0.2, rings, de), n=1)
+        t, res = _best_of(_scene(cells, -0.2, rings, de, mu=args.mu), n=1 if (rings, de) != (8, 0.01) else 3)
         runs[(rings, de)] = (t, res)
     fine = runs[levels[-1]][1]
     refs = [("built-in finest (rings 16, Δε 0.005)", fine.strain, fine.stress_MPa)]
+    default_time = runs[(8, 0.01)][0]
     for path in args.ccx:
         c = json.load(open(path))
         refs.append((f"CalculiX mesh {c['mesh_mm']} mm ({c['wall_s']:.0f} s)",
                      np.array(c["strain"]), np.array(c["stress_MPa"])))
+        print(f"ratio to CalculiX {c['mesh_mm']} mm (same scene to ε = -0.2): {c['wall_s']:.1f} s / "
+              f"{default_time:.3f} s (default level, best of 3) = {c['wall_s'] / default_time:.0f}x")
     print("\naccuracy vs time, ε to -0.2 (RMS error of σ_eng over [0, -0.2] / RMS of the reference)")
     head = f"{'rings':>5} {'Δε':>6} {'dof':>6} {'time s':>7} " + " ".join(f"{name[:30]:>31}" for name, _, _ in refs)
     print(head)

@@ -193,6 +193,33 @@ def _solve_increment(system: System, x: np.ndarray, tol: float, max_it: int, fre
     return state.x.reshape(-1, 2), ok, state.iterations, np.array(energies)
 
 
+def _start(system: System, x_base, F_base, F, d_eps, velocity) -> np.ndarray:
+    """Newton's start for the increment to F (``system.F_bar``): the secant or the affine
+    prediction, whichever has the lower energy (after an event — a hard disc slipping into
+    place — the secant overshoots and its start costs dozens of damped iterations); the
+    affine one if the secant inverts an element.  Contact lists are left built at the start."""
+    n_geo = system.layout.n_geometric
+    best = None
+    for v in ((velocity, None) if velocity is not None else (None,)):
+        t0 = time.perf_counter()
+        xp = _predict(x_base, F_base, F, d_eps, v, n_geo)
+        system.timings[system.space.name] += time.perf_counter() - t0
+        system.begin_increment(xp, x_base, F_base)
+        try:
+            E = system.energy(xp.ravel(), 1)[0]
+        except FloatingPointError:
+            continue
+        if best is None or E < best[0]:
+            best = (E, xp, v is None)
+    if best is None:
+        xp = _predict(x_base, F_base, F, d_eps, None, n_geo)
+    else:
+        xp = best[1]
+    if best is None or not best[2]:               # the lists were last built at the affine start
+        system.begin_increment(xp, x_base, F_base)
+    return xp
+
+
 def _predict(x: np.ndarray, F_old: np.ndarray, F_new: np.ndarray, d_eps: float, velocity, n_geometric: int):
     """Warm start: affine map of the converged state's positions (the first n_geometric
     points; rotations are not mapped) plus the last increment's non-affine rate (secant)
@@ -234,16 +261,11 @@ def simulate(scene: Scene) -> Result:
             target = sub[0]
             F = applied_gradient(theta, target)
             system.F_bar = F
-            for v in (velocity, None):       # the secant predictor can invert an element: then affine
-                t0 = time.perf_counter()
-                xp = _predict(x_base, F_base, F, target - eps_base, v, layout.n_geometric)
-                system.timings[space.name] += time.perf_counter() - t0
-                system.begin_increment(xp, x_base, F_base)
-                try:
-                    xn, ok, its, hist = _solve_increment(system, xp, tol, res.max_iterations, free)
-                    break
-                except FloatingPointError:   # even the start inverts an element
-                    xn, ok, its, hist = xp, False, 0, np.zeros(0)
+            xp = _start(system, x_base, F_base, F, target - eps_base, velocity)
+            try:
+                xn, ok, its, hist = _solve_increment(system, xp, tol, res.max_iterations, free)
+            except FloatingPointError:       # even the start inverts an element
+                xn, ok, its, hist = xp, False, 0, np.zeros(0)
             its_total += its
             hist_all.append(hist)
             if not ok and cutbacks < res.max_cutbacks:
