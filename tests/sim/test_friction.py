@@ -101,3 +101,28 @@ def test_mu_to_zero_is_frictionless_and_friction_stiffens_the_cell():
     for hist in r1.energy_histories:                        # Newton lowers E + D in every increment
         for e in hist:
             assert np.all(np.diff(e) <= 1e-12 * max(1.0, abs(e[0])))
+
+
+def _hard_pair_distance(centroids, kinds, L):
+    """Smallest centre distance between the two hard discs of a 1×1 cell over lattice images."""
+    h = np.asarray(centroids)[[k == "S" for k in kinds]]
+    return min(np.linalg.norm(h[0] - h[1] - L @ np.array([i, j])) for i in range(-2, 3) for j in range(-2, 3))
+
+
+def test_friction_cell_pairs_like_calculix_with_the_same_mu(tmp_path):
+    """The paper's cell with μ = 0.1 in the built-in simulator and in CalculiX (1.2 mm mesh, ≈ 10 s):
+    both pair the hard discs by ε = −0.2 and agree on σ_eng(−0.2) to 20 % — the 1.2 mm mesh is itself
+    ≈ 12 % softer than the 0.6 mm one there (docs/sim.md), the built-in is within 2 % of the latter."""
+    from granular_cli.decks import run_unit_cell
+
+    design = make_design()
+    ccx = run_unit_cell(design, workdir=tmp_path, cells=(1, 1), mesh_mm=1.2, strain=-0.2, mu=0.1, timeout_s=240)
+    assert ccx.converged, ccx.message
+    r = simulate(scene_from_design(design, SOFT, HARD, strain=-0.2, mu=0.1))
+    assert r.converged.all()
+    L0 = np.column_stack([design.initial_cell.a1, design.initial_cell.a2])
+    F = applied_gradient(design.theta_deg, float(ccx.centroid_strain[-1]))
+    two_r = 2.0 * design.small_radius_mm
+    assert _hard_pair_distance(ccx.centroids[-1], ccx.kinds, F @ L0) <= 1.02 * two_r     # CalculiX: a dimer
+    assert r.order_parameter[-1] == 1.0 and r.min_hard_gap_mm[-1] <= 0.0              # built-in: dimers
+    assert r.stress_MPa[-1] == pytest.approx(float(ccx.stress_MPa[-1]), rel=0.2)
