@@ -21,6 +21,7 @@ incompressible solid has a finite 2-D bulk modulus.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -54,63 +55,52 @@ class MooneyRivlinPS:
         return ((c10, 1.0, -2 / 3, -2 / 3), (c10, 0.0, -2 / 3, 4 / 3),
                 (c01, 0.0, 2 / 3, -4 / 3), (c01, 1.0, -4 / 3, 2 / 3))
 
+    @cached_property
+    def _table(self):
+        """(coefficients (m,), exponents (m, 3)) of the non-zero monomials a^p j^q l^r."""
+        rows = [(c, (p, q, r)) for c, p, q, r in self._monomials() if c != 0.0]
+        return np.array([c for c, _ in rows]), np.array([e for _, e in rows], dtype=float)
+
     def derivatives(self, a: np.ndarray, j: np.ndarray, l: np.ndarray, order: int = 2):
         """U and its derivatives in (a, j, l); arrays of shape (n,).
 
-        Returns U, grad (n, 3) and, for order 2, hess (n, 3, 3).
+        Returns U, grad (n, 3) and, for order 2, hess (n, 3, 3).  All monomials at once:
+        m_k = c_k exp(e_k · log x), ∂U/∂x_i = Σ_k e_ki m_k / x_i,
+        ∂²U/∂x_i∂x_l = Σ_k e_ki (e_kl − δ_il) m_k / (x_i x_l).
         """
-        n = a.shape[0]
-        U = np.full(n, -3.0 * (self.C10 + self.C01))
-        g = np.zeros((n, 3))
-        H = np.zeros((n, 3, 3)) if order >= 2 else None
-        x = (a, j, l)
-        la, lj, ll = np.log(a), np.log(j), np.log(l)
-        for c, p, q, r in self._monomials():
-            if c == 0.0:
-                continue
-            m = c * np.exp(p * la + q * lj + r * ll)
-            U += m
-            e = (p, q, r)
-            for i in range(3):
-                if e[i] != 0.0:
-                    g[:, i] += e[i] * m / x[i]
-            if order >= 2:
-                for i in range(3):
-                    for k in range(i, 3):
-                        coef = e[i] * (e[k] - (1.0 if i == k else 0.0))
-                        if coef != 0.0:
-                            v = coef * m / (x[i] * x[k])
-                            H[:, i, k] += v
-                            if k != i:
-                                H[:, k, i] += v
-        # volumetric (jl − 1)²/D1
+        c, E = self._table
+        x = np.stack([a, j, l])                                   # (3, n)
+        m = c[:, None] * np.exp(E @ np.log(x))                    # (k, n)
+        U = m.sum(axis=0) - 3.0 * (self.C10 + self.C01)
+        g = (E.T @ m) / x                                         # (3, n)
         s = j * l - 1.0
         k2 = 2.0 / self.D1
-        U += s * s / self.D1
-        g[:, 1] += k2 * s * l
-        g[:, 2] += k2 * s * j
+        U = U + s * s / self.D1
+        g[1] += k2 * s * l
+        g[2] += k2 * s * j
+        H = None
         if order >= 2:
+            EE = E[:, :, None] * E[:, None, :] - E[:, :, None] * np.eye(3)[None]   # e_i (e_l − δ_il)
+            H = np.einsum("kil,kn->nil", EE, m) / np.einsum("in,ln->nil", x, x)
             H[:, 1, 1] += k2 * l * l
             H[:, 2, 2] += k2 * j * j
             cross = k2 * (2.0 * j * l - 1.0)
             H[:, 1, 2] += cross
             H[:, 2, 1] += cross
-        return U, g, H
+        return U, g.T, H
 
     def thickness_stretch(self, a: np.ndarray, j: np.ndarray, l0: np.ndarray | None = None) -> np.ndarray:
         """λ3 with ∂U/∂λ3 = 0 (plane stress), Newton from ``l0`` (default 1/√j)."""
         l = np.ones_like(a) if l0 is None or np.shape(l0) != a.shape else np.array(l0, dtype=float)
         # only ∂U/∂l and ∂²U/∂l² are needed: the monomials' l-parts, in closed form
-        terms = [(c * np.exp(p * np.log(a) + q * np.log(j)), r) for c, p, q, r in self._monomials() if c != 0.0]
+        c, E = self._table
+        A = c[:, None] * np.exp(E[:, :2] @ np.log(np.stack([a, j])))     # (k, n): c a^p j^q
+        r = E[:, 2][:, None]
         k2 = 2.0 / self.D1
         for _ in range(_L3_MAXIT):
-            ll = np.log(l)
-            g = k2 * (j * l - 1.0) * j
-            h = k2 * j * j
-            for coef, r in terms:
-                m = coef * np.exp(r * ll)
-                g = g + r * m / l
-                h = h + r * (r - 1.0) * m / (l * l)
+            t = A * np.exp(r * np.log(l))                                # c a^p j^q l^r
+            g = k2 * (j * l - 1.0) * j + (r * t).sum(axis=0) / l
+            h = k2 * j * j + (r * (r - 1.0) * t).sum(axis=0) / (l * l)
             l_new = l - g / h
             # keep λ3 positive (Newton from 1 never needs this for |strain| < 0.6)
             l = np.where(l_new > 0.1 * l, l_new, 0.5 * l)
