@@ -1,7 +1,7 @@
 """Contact laws as functions of the gap g (mm): energy, force and stiffness per pair.
 
 A law returns e(g), e'(g), e''(g) for arrays of gaps; g < 0 is penetration.  Both
-laws are frictionless and one-sided.
+laws are normal-only and one-sided (friction is its own piece, friction.py).
 
 ``penalty``: e = ½ k min(g, 0)² — C¹ (the stiffness jumps 0 → k at g = 0).
 ``smooth_penalty``: C², a cubic onset over a width w, then the same quadratic

@@ -19,8 +19,8 @@ from .scene import scene_material
 __all__ = ["scene_from_specimen", "FIXTURE_RINGS", "FIXTURE_MAX_ITERATIONS"]
 
 #: Newton iterations per increment in a fixture scene: the finite specimen has floppy
-#: (mechanism) modes at small strain — P8' opens its contacts under the frictionless walls —
-#: and Newton needs ≈ 90 iterations to leave the affine start in the first increment.
+#: (mechanism) modes at small strain — its discs slide at the walls and roll on each other —
+#: and its increments there cost 30–400 iterations (docs/sim.md).
 FIXTURE_MAX_ITERATIONS = 200
 
 #: default mesh rings of a fixture scene's soft pieces: 6 rings (36 boundary nodes) cost

@@ -1,4 +1,4 @@
-"""The fixture's walls (effect ``walls``): four frictionless planes, penalty in the gap.
+"""The fixture's walls (effect ``walls``): four planes, penalty in the gap.
 
 Left x = 0, right x = W0 and bottom y = 0 are fixed; the top wall (the plate) is at
 y_p = F̄₂₂ H0 (``fixture_space.FixtureSpace.plate``), moved down by displacement control.
@@ -10,8 +10,8 @@ Gaps, positive when free:
 Each gap is linear in the positions, so E = Σ e(g) (``contact_laws.smooth_penalty``)
 has ∂E/∂x = e'(g) ν and ∂²E/∂x² = e''(g) ν⊗ν (ν the wall's inward normal) — exact,
 no curvature term.  The plate's share of ∂W/∂F̄: ∂E/∂F̄₂₂ = H0 Σ_top e'(g), which the
-fixture space turns into σ_eng (its module docstring).  Wall friction is not modelled
-(μ_wall > 0 is refused by ``effects.derive_effects``).
+fixture space turns into σ_eng (its module docstring).  Wall friction (μ_wall > 0) is the
+``friction`` piece's, through ``frictional_contacts``.
 """
 
 from __future__ import annotations
