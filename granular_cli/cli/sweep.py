@@ -26,6 +26,9 @@ def sweep(
                                 "or with --decks-only the output folder."),
     decks_only: bool = typer.Option(False, "--decks-only", help="Write one FE deck per case + Slurm array script; run nothing."),
     dialect: str = typer.Option("abaqus", "--dialect", help="Deck dialect for --decks-only: abaqus | calculix."),
+    mu: Optional[float] = typer.Option(None, "--mu", help="Particle friction μ for the builtin and calculix "
+                                                           "engines (default: builtin 0, calculix the contact "
+                                                           "table's 0.1)."),
     mesh: float = typer.Option(1.0, "--mesh", help="FE mesh size for decks and the calculix engine, mm."),
     force: bool = typer.Option(False, "--force", help="With --decks-only: write into a non-empty folder."),
     json_out: bool = typer.Option(False, "--json", help="Print a JSON summary."),
@@ -46,7 +49,7 @@ def sweep(
     check_finite("--mesh", mesh, positive=True)
     cases = make_cases(pair, parse_range(chi), strain=strain, engine=engine,
                        thetas=parse_range(theta, "--theta") if theta else None, cells=parse_cells(cells),
-                       mesh_mm=mesh)
+                       mesh_mm=mesh, mu=mu)
     if decks_only:
         from ..sweep.bulk import write_decks
 

@@ -23,12 +23,14 @@ class Case:
     theta_deg: float | None = None
     cells: tuple[int, int] = (1, 1)
     mesh_mm: float = 1.0
+    mu: float | None = None      # particle friction; None: the engine's default (builtin 0, calculix the table's)
 
     @property
     def case_id(self) -> str:
         th = "design" if self.theta_deg is None else f"{self.theta_deg:.4f}"
+        mu = "" if self.mu is None else f"|mu={self.mu:g}"      # ids of sweeps without --mu unchanged
         return (f"{self.pair}|chi={self.chi:.6f}|theta={th}|eps={self.strain:.4f}|"
-                f"{self.engine}|{self.cells[0]}x{self.cells[1]}")
+                f"{self.engine}|{self.cells[0]}x{self.cells[1]}{mu}")
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -55,7 +57,8 @@ def parse_range(text: str, name: str = "--chi") -> list[float]:
 
 
 def make_cases(pair: str, chis: list[float], *, strain: float, engine: str,
-               thetas: list[float] | None = None, cells=(1, 1), mesh_mm: float = 1.0) -> list[Case]:
+               thetas: list[float] | None = None, cells=(1, 1), mesh_mm: float = 1.0,
+               mu: float | None = None) -> list[Case]:
     """Every (χ, θ) combination; χ must lie in both families' ranges (checked here, before any run)."""
     from ..geometry.pairs import get_pair
 
@@ -63,6 +66,9 @@ def make_cases(pair: str, chis: list[float], *, strain: float, engine: str,
     for chi in chis:
         p.initial.check_chi(chi)
         p.final.check_chi(chi)
+    if mu is not None and not (np.isfinite(mu) and mu >= 0):
+        raise InputError(f"--mu = {mu:g} must be a friction coefficient ≥ 0")
     ths = thetas if thetas else [None]
-    return [Case(p.name, float(c), float(strain), engine, None if t is None else float(t), tuple(cells), mesh_mm)
+    return [Case(p.name, float(c), float(strain), engine, None if t is None else float(t), tuple(cells), mesh_mm,
+                 None if mu is None else float(mu))
             for c in np.asarray(chis, float) for t in ths]

@@ -47,7 +47,7 @@ def _builtin(case: Case, db) -> dict:
     d = case_design(case)
     mats = open_db(db)
     scene = scene_from_design(d, mats.get(d.soft_material), mats.get(d.hard_material), cells=case.cells,
-                              strain=case.strain)
+                              strain=case.strain, mu=case.mu or 0.0)
     r = simulate(scene)
     k = int(np.argmin(r.strain))
     op = r.pattern_match[k] if r.pattern_match is not None else r.order_parameter[k]
@@ -65,7 +65,7 @@ def _calculix(case: Case, db) -> dict:
     d = case_design(case)
     mats = open_db(db)
     r = run_unit_cell(d, cells=case.cells, mesh_mm=case.mesh_mm, strain=case.strain,
-                      mu=friction("particle-particle"), soft=mats.get(d.soft_material),
+                      mu=friction("particle-particle") if case.mu is None else case.mu, soft=mats.get(d.soft_material),
                       hard=mats.get(d.hard_material))
     strain, stress = np.asarray(r.strain), np.asarray(r.stress_MPa)
     s = None

@@ -1,10 +1,12 @@
 """Sweeps: a real local Dask cluster equals the serial run; resume; a failing case is recorded."""
 
 import csv
+import json
 
 import pytest
 
 from granular_cli.sweep import Case, ResultsFile, make_cases, parse_range, run_sweep, simulated_windows
+from granular_cli.errors import InputError
 from granular_cli.sweep.engines import run_case
 
 COMPARED = ("case_id", "chi", "theta_deg", "order_parameter", "error", "transformed")
@@ -61,6 +63,18 @@ def test_failing_case_is_recorded_others_finish(tmp_path):
     rows = {r["case_id"]: r for r in ResultsFile(out).rows()}
     assert "DesignError" in rows[bad.case_id]["error"] and "undefined" in rows[bad.case_id]["error"]
     assert all(rows[c.case_id]["error"] == "" for c in good)
+
+
+def test_friction_is_part_of_the_case_and_reaches_the_simulator():
+    (plain,) = make_cases("P8'->P7'", [0.4], strain=-0.05, engine="builtin")
+    (fric,) = make_cases("P8'->P7'", [0.4], strain=-0.05, engine="builtin", mu=0.1)
+    assert "mu=" not in plain.case_id and fric.case_id.endswith("|mu=0.1")   # old results files still resume
+    r0, r1 = run_case(plain.to_dict()), run_case(fric.to_dict())
+    assert r0["error"] == r1["error"] == "" and r1["converged"]
+    s0, s1 = (json.loads(r["sigma_MPa"]) if isinstance(r["sigma_MPa"], str) else r["sigma_MPa"] for r in (r0, r1))
+    assert s1["-0.05"] < s0["-0.05"] < 0          # friction resists the rearrangement: more compressive
+    with pytest.raises(InputError, match="mu"):
+        make_cases("P8'->P7'", [0.4], strain=-0.05, engine="builtin", mu=-0.1)
 
 
 def test_run_case_never_raises():
