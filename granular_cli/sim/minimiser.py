@@ -1,16 +1,20 @@
 """Newton's method with an analytic sparse Hessian and a backtracking line search.
 
-``init(x, energy_fn)`` -> NewtonState; ``step(state)`` -> NewtonState (one iteration).
-``energy_fn(x, order)`` returns (energy, gradient (n,), Hessian csr or None).
+``init(x, energy_fn, free)`` -> NewtonState; ``step(state, energy_fn, max_step)`` ->
+NewtonState (one iteration).  ``energy_fn(x, order)`` returns (energy, gradient (n,),
+Hessian csc or None); pinned dofs come with zero gradient and a unit diagonal.
 
 The Hessian may be indefinite (buckling, contact switching) or singular (a rattling
 hard disc, the translation mode): we solve (H + μ D) d = −g with D = diag(H) floored,
-raising μ until d is a descent direction and the Armijo condition holds, and lowering
-μ after a good full step (Levenberg–Marquardt damping).  Every accepted step lowers
-the energy, so the energy is non-increasing within an increment by construction.  A damped step
-that succeeds at once is extended (α = 2, 4, …) while the energy keeps falling: near
-a saddle (a symmetric state the pattern must leave) this escapes in a few steps
-instead of creeping out by a fixed damped step each iteration.
+raising μ until the step is acceptable — Armijo, and no point moved further than
+``max_step`` — and lowering μ after a good full step (Levenberg–Marquardt damping).
+Every accepted step lowers the energy, so the energy is non-increasing within an
+increment by construction.  A d with d·g > 0 (the damped matrix still indefinite) is
+reversed: it leans on a direction of negative curvature, and −d goes down it.  A damped
+or reversed step that succeeds at once is extended (α = 2, 4, … up to ``max_step``)
+while the energy keeps falling: near a saddle (a symmetric state the pattern must
+leave) this escapes in a few steps instead of creeping out by a damped step each
+iteration.
 """
 
 from __future__ import annotations
