@@ -104,3 +104,17 @@ def test_unloading_and_imperfections_run_clean():
     r = simulate(paper_scene(strain=-0.1, unload=True, d_strain=0.02, imperfections=imp))
     assert np.all(np.isfinite(r.stress_MPa)) and r.converged.all()
     assert r.strain[-1] == pytest.approx(0.0) and abs(r.stress_MPa[-1]) < 0.01 * abs(r.stress_MPa.min())
+
+
+def test_unperturbed_supercell_follows_the_primitive_cell():
+    """A 2×2 supercell of a periodic solution is the same solution: without the seeded jitter the
+    2×2 cell's σ_eng(ε) equals the 1×1 cell's (to the Newton tolerance; 1e-3 relative leaves room
+    for the different contact lists).  With the jitter it leaves this path (docs/sim.md)."""
+    def run(cells):
+        sc = scene_from_design(make_design(), SOFT, HARD, cells=cells, strain=-0.06, mu=0.1)
+        return simulate(sc.model_copy(update={"perturbation_mm": 0.0}))
+
+    one, four = run((1, 1)), run((2, 2))
+    assert one.converged.all() and four.converged.all()
+    np.testing.assert_allclose(four.stress_MPa, one.stress_MPa, rtol=1e-3)
+    np.testing.assert_allclose(four.min_hard_gap_mm, one.min_hard_gap_mm, rtol=1e-3)
