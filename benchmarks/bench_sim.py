@@ -34,13 +34,15 @@ def _scene(cells, strain, rings=8, d_strain=0.01, mu=0.0):
 
 
 def _best_of(scene, n=3):
-    best = None
+    """(best wall time, its Result, median wall time) of n runs."""
+    best, times = None, []
     for _ in range(n):
         t = time.perf_counter()
         r = simulate(scene)
         dt = time.perf_counter() - t
+        times.append(dt)
         best = (dt, r) if best is None or dt < best[0] else best
-    return best
+    return best[0], best[1], float(np.median(times))
 
 
 def _rms(strain, stress, ref_strain, ref_stress, lo=-0.2):
@@ -59,8 +61,8 @@ def main() -> None:
     args = ap.parse_args()
     cells = tuple(int(c) for c in args.cells.split("x"))
 
-    dt, r = _best_of(_scene(cells, -0.3, mu=args.mu))
-    print(f"paper unit cell {args.cells} to ε = -0.3: {dt:.3f} s (best of 3), {r.n_dof} dof, "
+    dt, r, med = _best_of(_scene(cells, -0.3, mu=args.mu), n=5)
+    print(f"paper unit cell {args.cells} to ε = -0.3: {dt:.3f} s best, {med:.3f} s median of 5, {r.n_dof} dof, "
           f"{int(r.iterations.sum())} Newton iterations in {len(r.strain)} increments, "
           f"first hard-hard touch ε = {r.first_touch_strain()}, σ_eng(-0.3) = {r.stress_MPa[-1]:.4f} MPa, "
           f"transformed = {r.transformed}, all converged = {bool(r.converged.all())}")
@@ -69,7 +71,7 @@ def main() -> None:
     levels = [(4, 0.02), (6, 0.02), (6, 0.01), (8, 0.02), (8, 0.01), (12, 0.01), (16, 0.005)]
     runs = {}
     for rings, de in levels:
-        t, res = _best_of(_scene(cells, -0.2, rings, de, mu=args.mu), n=1 if (rings, de) != (8, 0.01) else 3)
+        t, res, _ = _best_of(_scene(cells, -0.2, rings, de, mu=args.mu), n=1 if (rings, de) != (8, 0.01) else 3)
         runs[(rings, de)] = (t, res)
     fine = runs[levels[-1]][1]
     refs = [("built-in finest (rings 16, Δε 0.005)", fine.strain, fine.stress_MPa)]

@@ -50,7 +50,7 @@ class SoftElasticity:
 
     def deformation(self, x: np.ndarray) -> np.ndarray:
         """(m, 2, 2) element deformation gradients for positions x (n_points, 2)."""
-        return np.einsum("mai,maj->mij", x[self.tri], self.dN)
+        return np.matmul(np.swapaxes(x[self.tri], 1, 2), self.dN)     # F_ij = Σ_a x_ai ∂N_a/∂X_j
 
     def evaluate(self, x: np.ndarray, F_bar: np.ndarray, order: int = 2) -> Evaluation:
         F = self.deformation(x)

@@ -45,6 +45,7 @@ class NewtonState:
     step_norm: float = np.inf
     failed: bool = False      # no descent step could be found
     hess: sp.csc_matrix | None = field(default=None, repr=False)   # Hessian at x, if already known
+    full: bool = True         # the last step was a full one (α = 1): the next full step is likely accepted
 
 
 def init(x: np.ndarray, energy_fn, free: np.ndarray) -> NewtonState:
@@ -89,28 +90,32 @@ def step(state: NewtonState, energy_fn, max_step: float = np.inf) -> NewtonState
             # too long: damp (μD limits the soft dofs — a rattler, a slipping disc's spin —
             # far more than the stiff ones) rather than shrink the whole step
             trial = None if longest > max_step else _line_search(
-                state, d, energy_fn, extend=mu > _MU_MIN or slope > 0, max_alpha=max_step / max(longest, 1e-300))
+                state, d, energy_fn, extend=mu > _MU_MIN or slope > 0, max_alpha=max_step / max(longest, 1e-300),
+                hessian_first=state.full)
             if trial is not None:
                 xt, Et, gt, Ht, alpha, step_norm = trial
                 new_mu = max(mu / (10.0 * alpha), _MU_MIN) if alpha >= 1.0 else mu
                 return replace(state, x=xt, energy=Et, grad=np.where(free, gt, 0.0), mu=new_mu,
-                               iterations=state.iterations + 1, step_norm=step_norm, hess=Ht)
+                               iterations=state.iterations + 1, step_norm=step_norm, hess=Ht, full=alpha >= 1.0)
         # no acceptable step (negative curvature: a node pressed on a convex
         # hard disc, a buckling mode): damp hard at once rather than a decade at a time
         mu = max(mu * 10.0, _MU_JUMP)
     return replace(state, failed=True, iterations=state.iterations + 1, hess=H)
 
 
-def _line_search(state: NewtonState, d: np.ndarray, energy_fn, extend: bool, max_alpha: float = np.inf):
+def _line_search(state: NewtonState, d: np.ndarray, energy_fn, extend: bool, max_alpha: float = np.inf,
+                 hessian_first: bool = True):
     """Armijo backtracking along the descent direction d from α = 1 (evaluated with its
-    Hessian), extended (α = 2, 4, …) when ``extend`` and the full step is accepted.
+    Hessian when ``hessian_first``: after a full step the next is usually accepted too;
+    after a cut one it often is not, and its Hessian would be wasted), extended
+    (α = 2, 4, …) when ``extend`` and the full step is accepted.
     Returns (x, E, g, H or None, α, max |α d|) or None."""
     x, slope = state.x, d @ state.grad
     alpha = 1.0
     for _ in range(12):
         xt = x + alpha * d
         try:
-            Et, gt, Ht = energy_fn(xt, 2 if alpha == 1.0 else 1)
+            Et, gt, Ht = energy_fn(xt, 2 if alpha == 1.0 and hessian_first else 1)
         except FloatingPointError:  # an element inverted: shorten the step
             alpha *= 0.5
             continue
