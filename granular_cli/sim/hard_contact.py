@@ -88,13 +88,15 @@ class NodeCircleContact:
         return Evaluation(E, grad, hess, self.space.virial(dEds, self.n))
 
     def frictional_contacts(self, x: np.ndarray, F_bar: np.ndarray) -> FrictionalContacts:
-        """Node p on the rim of disc q at the contact point c + r u: slip of the node over the
-        rim, t·(Δp − Δc − Δs) − Δ(rφ), t = perp(u)."""
-        lam, u, act = _normal_forces(x, self.p, self.q, self.space.shifts(F_bar, self.n), self.reach, self.k,
-                                     self.width)
+        """Node p on disc q, u from c to p: slip of the node over the disc's material point
+        under it, t·(Δp − Δc − Δs) − (d/r) Δ(rφ), t = perp(u), d = |p − c − s| (the lever is
+        the node's own distance, so a rigid rotation of both does not slip even while the
+        node is pressed in)."""
+        lam, u, d, act = _normal_forces(x, self.p, self.q, self.space.shifts(F_bar, self.n), self.reach, self.k,
+                                        self.width)
         rot = self.layout.rotation_points()[self.q[act] - self.layout.n_soft_nodes]
         return FrictionalContacts.build(lam, perp(u), [(self.p[act], 1.0), (self.q[act], -1.0)],
-                                        [(rot, -1.0)], self.n[act])
+                                        [(rot, -d / self.reach[act])], self.n[act])
 
 
 class HardHardContact:
@@ -125,18 +127,21 @@ class HardHardContact:
         return Evaluation(E, grad, hess, self.space.virial(dEds, self.n))
 
     def frictional_contacts(self, x: np.ndarray, F_bar: np.ndarray) -> FrictionalContacts:
-        """Discs p and q (u from q to p): slip t·(Δc_p − Δc_q − Δs) − Δ(r_p φ_p) − Δ(r_q φ_q)."""
-        lam, u, act = _normal_forces(x, self.p, self.q, self.space.shifts(F_bar, self.n), self.reach,
-                                     np.full(len(self.p), self.kk), self.width)
+        """Discs p and q (u from q to p, centres d apart): slip t·(Δc_p − Δc_q − Δs) −
+        (d/(r_p + r_q)) (Δ(r_p φ_p) + Δ(r_q φ_q)) — the levers scaled to the centre distance,
+        so a rigid rotation of the pair does not slip while they overlap."""
+        lam, u, d, act = _normal_forces(x, self.p, self.q, self.space.shifts(F_bar, self.n), self.reach,
+                                        np.full(len(self.p), self.kk), self.width)
         rot, ns = self.layout.rotation_points(), self.layout.n_soft_nodes
+        lever = -d / self.reach[act]
         return FrictionalContacts.build(lam, perp(u), [(self.p[act], 1.0), (self.q[act], -1.0)],
-                                        [(rot[self.p[act] - ns], -1.0), (rot[self.q[act] - ns], -1.0)], self.n[act])
+                                        [(rot[self.p[act] - ns], lever), (rot[self.q[act] - ns], lever)], self.n[act])
 
 
 def _normal_forces(x, p, q, shift, reach, k, width):
-    """(λ (m,) N/mm, unit normals u (m, 2) from q to p, mask of the m pairs pressing)."""
+    """(λ (m,) N/mm, unit normals u (m, 2) from q to p, distances (m,), mask of the m pairs pressing)."""
     d = x[p] - x[q] - shift
     dist = np.linalg.norm(d, axis=1)
     _, de, _ = smooth_penalty(dist - reach, k, width)
     act = de < 0.0
-    return -de[act], d[act] / np.maximum(dist[act], 1e-300)[:, None], act
+    return -de[act], d[act] / np.maximum(dist[act], 1e-300)[:, None], dist[act], act

@@ -126,3 +126,31 @@ def test_friction_cell_pairs_like_calculix_with_the_same_mu(tmp_path):
     assert _hard_pair_distance(ccx.centroids[-1], ccx.kinds, F @ L0) <= 1.02 * two_r     # CalculiX: a dimer
     assert r.order_parameter[-1] == 1.0 and r.min_hard_gap_mm[-1] <= 0.0              # built-in: dimers
     assert r.stress_MPa[-1] == pytest.approx(float(ccx.stress_MPa[-1]), rel=0.2)
+
+
+@pytest.mark.parametrize("delta", [1e-3, 1e-4])
+def test_rigid_motions_do_not_slip(delta):
+    """Translating everything, or turning everything (positions, cell and every hard disc) by δ,
+    slides no node–disc or disc–disc contact: slip 0 for a translation, O(δ²) for a rotation — a
+    check of the sign and lever of every rotation term, in a crowded state with deep overlaps.
+    (A node pressed a depth g into a soft segment slips by δ·g under such a rotation: the lagged
+    segment point is on the boundary, not under the node — ≤ 1e-4 mm at the working penetration.)"""
+    from granular_cli.sim.friction import Friction
+
+    system, _, x0, F = _anchored()
+    disc_pieces = [p for p in system.pieces if type(p).__name__ in ("NodeCircleContact", "HardHardContact")]
+    friction = Friction(system.space, [(p, 0.3) for p in disc_pieces], eps=0.01)
+    friction.anchor(x0, F)
+    assert (friction.c.v != 0).sum() > 20
+    L = system.layout
+    rot = L.rotation_points()
+    x = x0.copy()
+    x[: L.n_geometric] += np.array([0.3, -0.2])
+    assert np.abs(friction.slip(x, F)).max() < 1e-12
+    c, s = np.cos(delta), np.sin(delta)
+    R = np.array([[c, -s], [s, c]])
+    x = x0.copy()
+    x[: L.n_geometric] = x0[: L.n_geometric] @ R.T
+    x[rot, 0] = x0[rot, 0] + L.hard_radii * delta          # arc length r·δ turned by each disc
+    # second order: |u| ≤ d·δ²/2 with d ≤ 10 mm the lever; a sign or lever error would be O(δ·r)
+    assert np.abs(friction.slip(x, R @ F)).max() < 10.0 * delta**2
