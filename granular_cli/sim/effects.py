@@ -9,7 +9,7 @@ effect                 when                                piece
 contact                always                              hard_contact, soft_contact
 soft-hyperelastic      always (soft discs)                 elasticity, hyperelastic
 periodic-cell          unit-cell scenes                    space.PeriodicCell
-rigid-hard             E_hard / E0_soft ≥ RIGID_RATIO       layout (2 dof per disc, 3 with μ > 0)
+rigid-hard             E_hard / E0_soft ≥ RIGID_RATIO       layout (2 dof per disc; μ > 0 adds its turn)
 unloading              the strain path returns             path
 imperfections          the scene lists some (unit cells)   imperfections
 friction               μ > 0                               friction (hard discs then turn: layout)

@@ -17,12 +17,17 @@ shift s = F̄ L0 n of a periodic neighbour), and the frictional work is
 — a convex (Huber) regularisation of μλ|u|: slip below ε is elastic stick with stiffness
 μλ/ε, larger slip costs the Coulomb force μλ.  D is added to the energy Newton
 minimises, its gradient is the friction force (|f_t| ≤ μλ exactly), its Hessian
-μλ H_ε'' ∇u⊗∇u is exact and positive semi-definite.  ε is the contact law's smoothing
-width (h / penalty).  Limits, stated: λ and t are those of the increment's start (a
+μλ H_ε'' ∇u⊗∇u is exact and positive semi-definite.  ε = h / penalty, the penetration
+a soft node takes under a force G0·h (the soft contact's onset width at smoothing 1).  Limits, stated: λ and t are those of the increment's start (a
 contact that closes within an increment gets its friction from the next one), and a
 stuck contact carries over no tangential spring from one increment to the next — under
-a steady tangential load it creeps by at most ε per increment.  Hard discs turn when
-there is friction (``Layout.rotations``).
+a steady tangential load it creeps by at most ε per increment.  The contacts are read
+through the pieces' candidate lists as they stand (``System.begin_increment``): the first
+increment, from the stress-free start whose contacts are tangent, has none — reading
+them there (lists built at the start) gives contacts with jitter-level λ (≈ 1e-4–1e-3
+N/mm) that changed no stress beyond −0.03 but cost the first increment 40–190 Newton
+iterations, so they are left out.  Hard discs turn when there is friction
+(``Layout.rotations``).
 """
 
 from __future__ import annotations

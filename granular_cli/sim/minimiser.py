@@ -61,12 +61,13 @@ def _factor(A: sp.csc_matrix):
                      options={"SymmetricMode": True})
 
 
-def step(state: NewtonState, energy_fn, max_step: float = np.inf) -> NewtonState:
-    """One damped Newton iteration.  The full step's trial point is evaluated with its
-    Hessian (order 2): it is usually accepted, and the next iteration then starts from it
-    without evaluating the same point again.  No point moves more than ``max_step`` (mm)
+def step(state: NewtonState, energy_fn, max_step: float = np.inf, n_moving: int | None = None) -> NewtonState:
+    """One damped Newton iteration.  After a full step the next full step's trial point is
+    evaluated with its Hessian (order 2): it is usually accepted, and the next iteration
+    then starts from it without evaluating the same point again.  No point moves more than ``max_step`` (mm)
     in one iteration: a contact penalty only sees bodies that overlap, so a longer jump
-    could carry a rigid disc clean through a soft one."""
+    could carry a rigid disc clean through a soft one.  ``n_moving``: the leading dofs that
+    are positions (default all); the rest (a disc's turn) are not limited."""
     x, free = state.x, state.free
     H = state.hess if state.hess is not None else energy_fn(x, 2)[2]
     g = np.where(free, state.grad, 0.0)
@@ -86,7 +87,8 @@ def step(state: NewtonState, energy_fn, max_step: float = np.inf) -> NewtonState
             # curvature, uphill; −d goes down it, and the extension follows it out of
             # the saddle in a few doublings (instead of many damped steps)
             d = d if slope < 0 else -d
-            longest = float(np.max(np.abs(d)))
+            dm = d[:n_moving]
+            longest = float(np.max(np.hypot(dm[0::2], dm[1::2])))   # the farthest a point moves
             # too long: damp (μD limits the soft dofs — a rattler, a slipping disc's spin —
             # far more than the stiff ones) rather than shrink the whole step
             trial = None if longest > max_step else _line_search(

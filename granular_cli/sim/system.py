@@ -53,8 +53,11 @@ class System:
 
     def begin_increment(self, x_pred: np.ndarray, x_start: np.ndarray, F_start: np.ndarray) -> None:
         """An increment from the converged state (x_start, F_start), Newton starting at
-        x_pred: pieces that lag the start state (``anchor``: friction) read it through
-        the candidate lists that hold its contacts, then the lists are rebuilt at x_pred."""
+        x_pred: pieces that lag the start state (``anchor``: friction) read it through the
+        candidate lists as they stand — built at the last prediction, or by the Verlet rule
+        during the last solve, so they hold the contacts of x_start unless a body moved
+        further than the list margin since; before the first increment they are empty (the
+        start is stress-free: its contacts are tangent) — then the lists are rebuilt at x_pred."""
         for p in self.pieces:
             if hasattr(p, "anchor"):
                 t0 = time.perf_counter()
@@ -66,7 +69,8 @@ class System:
         margins = [p.margin for p in self.pieces if hasattr(p, "refresh") and hasattr(p, "margin")]
         if not margins or self._x_ref is None or self._x_ref.shape != x.shape:
             return
-        if np.max(np.abs(x - self._x_ref)) > 0.5 * min(margins) / np.sqrt(2.0):
+        n = self.layout.n_geometric                      # rotations move no contact
+        if np.max(np.abs(x[:n] - self._x_ref[:n])) > 0.5 * min(margins) / np.sqrt(2.0):
             self.refresh(x)
 
     def evaluate(self, x: np.ndarray, order: int = 2):
@@ -99,6 +103,8 @@ class System:
         fixed connectivity) is summed onto its cached pattern with one bincount; the rest
         (contacts, changing every evaluation) go through COO and are added."""
         n = self.layout.n_dof
+        if self._pattern is not None and not np.array_equal(self._pattern[7], self.pinned):
+            self._pattern = None                         # the pins changed: rebuild the cached pattern
         static = [t for t in trip if self._pattern is not None and t[0] is self._pattern[0]]
         dynamic = [t for t in trip if not (self._pattern is not None and t[0] is self._pattern[0])]
         if not static and trip and trip[0][0].size > 4 * n:      # first sight of the elements: cache them
@@ -107,7 +113,7 @@ class System:
         pin = np.zeros(n, dtype=bool)
         pin[self.pinned] = True
         if static:
-            _, _, inv, indices, indptr, zero, unit = self._pattern
+            _, _, inv, indices, indptr, zero, unit, _ = self._pattern
             data = np.bincount(inv, weights=static[0][2], minlength=len(indices))
             data[zero] = 0.0
             data[unit] = 1.0
@@ -125,7 +131,7 @@ class System:
 
     def _build_pattern(self, rows: np.ndarray, cols: np.ndarray):
         """(rows, cols, inverse map, CSC indices, indptr, positions zeroed by a pin, unit diagonal
-        positions) of a fixed triplet set plus the whole diagonal."""
+        positions, the pins it was built for) of a fixed triplet set plus the whole diagonal."""
         n = self.layout.n_dof
         diag = np.arange(n)
         r, c = np.concatenate([rows, diag]), np.concatenate([cols, diag])
@@ -136,7 +142,8 @@ class System:
         pin[self.pinned] = True
         zero = np.flatnonzero(pin[kr] | pin[kc])
         unit = np.flatnonzero(pin[kr] & (kr == kc))
-        return rows, cols, inv[: len(rows)], kr.astype(np.int32), indptr.astype(np.int32), zero, unit
+        return (rows, cols, inv[: len(rows)], kr.astype(np.int32), indptr.astype(np.int32), zero, unit,
+                np.array(self.pinned, copy=True))
 
     def dW_dF(self, x: np.ndarray) -> np.ndarray:
         """∂W/∂F̄ (2, 2) at fixed positions (N·mm/mm): the virial of the cross-cell forces."""
