@@ -25,8 +25,8 @@ a steady tangential load it creeps by at most ε per increment.  The contacts ar
 through the pieces' candidate lists as they stand (``System.begin_increment``): the first
 increment, from the stress-free start whose contacts are tangent, has none — reading
 them there (lists built at the start) gives contacts with jitter-level λ (≈ 1e-4–1e-3
-N/mm) that changed no stress beyond −0.03 but cost the first increment 40–190 Newton
-iterations, so they are left out.  Hard discs turn when there is friction
+N/mm) that moved the RMS error against CalculiX by 0.1 point (10.0 against 9.9 %) but
+cost the first increment 40–190 Newton iterations, so they are left out.  Hard discs turn when there is friction
 (``Layout.rotations``).
 """
 
