@@ -56,6 +56,12 @@ class MaterialCard:
     values: tuple[str, ...]
 
 
+def id_rows(values, per_line: int = 16) -> list[str]:
+    """Comma-separated lines of at most ``per_line`` ids (node and element set cards)."""
+    vals = [str(v) for v in values]
+    return [", ".join(vals[i:i + per_line]) for i in range(0, len(vals), per_line)]
+
+
 def material_card(material, name: str, *, scale: float = 1.0) -> MaterialCard:
     """The card of ``material`` (a ``granular_cli.materials`` model) with moduli × ``scale``
     (``scale`` < 1 for the ghost copies, which must not add stiffness; ref. sheet: 1e-3)."""

@@ -26,7 +26,7 @@ import math
 import numpy as np
 
 from ..errors import InputError
-from .cards import check_dialect, fmt, material_card, resolve_material
+from .cards import check_dialect, fmt, id_rows, material_card, resolve_material
 from .deck import Deck, render_deck
 from .fixture import wall_material_card, wall_mesh
 from .layout import DEFAULT_CONTACT_MARGIN
@@ -47,10 +47,6 @@ FULL_HOLD_STRAIN = 0.01
 #: (several mm), and 4 springs on each of ~100 parts at 1e-3 would add ~1 N to the plate force
 FULL_SPRING_N_PER_MM = 1e-4
 
-
-def _rows(values, per_line: int = 16) -> list[str]:
-    vals = [str(v) for v in values]
-    return [", ".join(vals[i:i + per_line]) for i in range(0, len(vals), per_line)]
 
 
 def specimen_about(specimen, mesh_mm: float) -> list[str]:
@@ -148,10 +144,10 @@ def full_specimen_deck(specimen, *, mesh_mm: float = DEFAULT_FULL_MESH_MM, diale
     elsets = [{"name": n, "rows": r} for n, r in rows.items() if r]
 
     wall_set = {name: f"N{name}" for name in WALLS}
-    nsets = [{"name": wall_set[name], "rows": _rows(range(wall_node0[name] + 1, wall_node0[name] + len(walls[name].nodes) + 1))}
+    nsets = [{"name": wall_set[name], "rows": id_rows(range(wall_node0[name] + 1, wall_node0[name] + len(walls[name].nodes) + 1))}
              for name in WALLS]
     hold_nodes = [ns[p] + m.hold_node for p, m in enumerate(meshes)]
-    nsets.append({"name": "NHOLD", "rows": _rows(n + 1 for n in hold_nodes)})
+    nsets.append({"name": "NHOLD", "rows": id_rows(n + 1 for n in hold_nodes)})
 
     # ---- contact surfaces and pairs
     surfaces, pairs = [], []

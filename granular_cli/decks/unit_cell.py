@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry.loading import applied_gradient
-from .cards import check_dialect, fmt, material_card, resolve_material
+from .cards import check_dialect, fmt, id_rows, material_card, resolve_material
 from .deck import Deck, render_deck
 from .layout import DEFAULT_CONTACT_MARGIN, unit_cell_layout
 from .mesh import DEFAULT_MESH_MM, mesh_particles
@@ -36,10 +36,6 @@ HARD_PENALTY_FACTOR = 40.0
 #: weak grounding springs, N/mm (reference sheet: 1e-3 helps, costs nothing)
 SPRING_N_PER_MM = 1e-3
 
-
-def _rows(values, per_line: int = 8) -> list[str]:
-    vals = [str(v) for v in values]
-    return [", ".join(vals[i:i + per_line]) for i in range(0, len(vals), per_line)]
 
 
 def _soft_modulus(material) -> float:
@@ -117,7 +113,7 @@ def unit_cell_deck(design, *, cells: tuple[int, int] = (1, 1), mesh_mm: float = 
         dep.setdefault(t.shift, []).append(t.beta + 1)
     dep_sets = {set_name(s): list(s) for s in sorted(dep)}
     nsets = [{"name": "NVIRTUAL", "rows": [f"{V1}, {V2}"]}]
-    nsets += [{"name": set_name(s), "rows": _rows(ids, 16)} for s, ids in sorted(dep.items())]
+    nsets += [{"name": set_name(s), "rows": id_rows(ids)} for s, ids in sorted(dep.items())]
     equations = []
     for t in ties:
         for dof in (1, 2):
