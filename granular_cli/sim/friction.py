@@ -22,7 +22,7 @@ a soft node takes under a force G0·h (the soft contact's onset width at smoothi
 contact that closes within an increment gets its friction from the next one), and a
 stuck contact carries over no tangential spring from one increment to the next — under
 a steady tangential load it creeps by at most ε per increment.  The contacts are read
-through the pieces' candidate lists as they stand (``System.begin_increment``): the first
+through the pieces' candidate lists as they stand (``System.anchor``): the first
 increment, from the stress-free start whose contacts are tangent, has none — reading
 them there (lists built at the start) gives contacts with jitter-level λ (≈ 1e-4–1e-3
 N/mm) that moved the RMS error against CalculiX by 0.1 point (10.0 against 9.9 %) but

@@ -199,24 +199,23 @@ def _start(system: System, x_base, F_base, F, d_eps, velocity) -> np.ndarray:
     place — the secant overshoots and its start costs dozens of damped iterations); the
     affine one if the secant inverts an element.  Contact lists are left built at the start."""
     n_geo = system.layout.n_geometric
-    best = None
+    system.anchor(x_base, F_base)
+    best, listed = None, None
     for v in ((velocity, None) if velocity is not None else (None,)):
         t0 = time.perf_counter()
         xp = _predict(x_base, F_base, F, d_eps, v, n_geo)
         system.timings[system.space.name] += time.perf_counter() - t0
-        system.begin_increment(xp, x_base, F_base)
+        system.refresh(xp)
+        listed = xp
         try:
             E = system.energy(xp.ravel(), 1)[0]
         except FloatingPointError:
             continue
         if best is None or E < best[0]:
-            best = (E, xp, v is None)
-    if best is None:
-        xp = _predict(x_base, F_base, F, d_eps, None, n_geo)
-    else:
-        xp = best[1]
-    if best is None or not best[2]:               # the lists were last built at the affine start
-        system.begin_increment(xp, x_base, F_base)
+            best = (E, xp)
+    xp = _predict(x_base, F_base, F, d_eps, None, n_geo) if best is None else best[1]
+    if xp is not listed:                           # the lists were last built at the other start
+        system.refresh(xp)
     return xp
 
 

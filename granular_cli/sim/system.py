@@ -19,6 +19,7 @@ from __future__ import annotations
 import time
 from collections import defaultdict
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 import scipy.sparse as sp
@@ -27,6 +28,19 @@ from .layout import Layout
 from .space import PeriodicCell  # or fixture_space.FixtureSpace (same interface)
 
 __all__ = ["System"]
+
+
+class _Pattern(NamedTuple):
+    """A cached CSC pattern (``System._assemble``): built for the index arrays ``rows`` and
+    the pins ``pinned``; ``inverse`` maps each triplet to its entry."""
+
+    rows: np.ndarray
+    inverse: np.ndarray
+    indices: np.ndarray
+    indptr: np.ndarray
+    zeroed: np.ndarray
+    unit: np.ndarray
+    pinned: np.ndarray
 
 
 @dataclass
@@ -40,7 +54,7 @@ class System:
     max_step: float = np.inf          # mm a point may move per Newton iteration (minimiser.step)
     pinned: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     _x_ref: np.ndarray | None = field(default=None, repr=False)
-    _pattern: tuple | None = field(default=None, repr=False)
+    _pattern: "_Pattern | None" = field(default=None, repr=False)
 
     def refresh(self, x: np.ndarray) -> None:
         """Rebuild contact candidate lists at positions x (n_points, 2), once per increment."""
@@ -51,19 +65,18 @@ class System:
         self._x_ref = np.array(x, dtype=float, copy=True)
         self.timings[self.space.name] += time.perf_counter() - t0
 
-    def begin_increment(self, x_pred: np.ndarray, x_start: np.ndarray, F_start: np.ndarray) -> None:
-        """An increment from the converged state (x_start, F_start), Newton starting at
-        x_pred: pieces that lag the start state (``anchor``: friction) read it through the
-        candidate lists as they stand — built at the last prediction, or by the Verlet rule
-        during the last solve, so they hold the contacts of x_start unless a body moved
-        further than the list margin since; before the first increment they are empty (the
-        start is stress-free: its contacts are tangent) — then the lists are rebuilt at x_pred."""
+    def anchor(self, x_start: np.ndarray, F_start: np.ndarray) -> None:
+        """Pieces that lag the increment's start (``anchor``: friction) read the converged
+        state (x_start, F_start) through the candidate lists as they stand — built at the
+        last prediction, or by the Verlet rule during the last solve, so they hold the
+        contacts of x_start unless a body moved further than the list margin since; before
+        the first increment they are empty (the start is stress-free: its contacts are
+        tangent).  Once per increment, before the lists are rebuilt for it."""
         for p in self.pieces:
             if hasattr(p, "anchor"):
                 t0 = time.perf_counter()
                 p.anchor(x_start, F_start)
                 self.timings[p.name] += time.perf_counter() - t0
-        self.refresh(x_pred)
 
     def _keep_lists_valid(self, x: np.ndarray) -> None:
         margins = [p.margin for p in self.pieces if hasattr(p, "refresh") and hasattr(p, "margin")]
@@ -94,33 +107,33 @@ class System:
         H = None
         if order >= 2:
             t0 = time.perf_counter()
-            H = self._assemble([e.hess for e in evs if e.hess is not None])
+            H = self._assemble([(getattr(p, "fixed_pattern", False), e.hess)
+                                for p, e in zip(self.pieces, evs) if e.hess is not None])
             self.timings["solver"] += time.perf_counter() - t0
         return E, g, H
 
     def _assemble(self, trip) -> sp.csc_matrix:
-        """Triplets -> CSC.  A triplet set seen before (the same index arrays: the elements'
-        fixed connectivity) is summed onto its cached pattern with one bincount; the rest
-        (contacts, changing every evaluation) go through COO and are added."""
+        """(fixed, triplets) pairs -> CSC.  The triplets of a piece with a ``fixed_pattern``
+        (the elements: their connectivity never changes) are summed onto a pattern cached at
+        the first assembly with one bincount; the rest (contacts, changing every evaluation)
+        go through COO and are added."""
         n = self.layout.n_dof
-        if self._pattern is not None and not np.array_equal(self._pattern[7], self.pinned):
-            self._pattern = None                         # the pins changed: rebuild the cached pattern
-        static = [t for t in trip if self._pattern is not None and t[0] is self._pattern[0]]
-        dynamic = [t for t in trip if not (self._pattern is not None and t[0] is self._pattern[0])]
-        if not static and trip and trip[0][0].size > 4 * n:      # first sight of the elements: cache them
-            self._pattern = self._build_pattern(trip[0][0], trip[0][1])
-            static, dynamic = [trip[0]], trip[1:]
         pin = np.zeros(n, dtype=bool)
         pin[self.pinned] = True
-        if static:
-            _, _, inv, indices, indptr, zero, unit, _ = self._pattern
-            data = np.bincount(inv, weights=static[0][2], minlength=len(indices))
-            data[zero] = 0.0
-            data[unit] = 1.0
+        fixed = [t for f, t in trip if f]
+        dynamic = [t for f, t in trip if not f]
+        if fixed:
+            rows, cols, vals = fixed[0]
+            pat = self._pattern
+            if pat is None or pat.rows is not rows or not np.array_equal(pat.pinned, self.pinned):
+                pat = self._pattern = self._build_pattern(rows, cols, pin)
+            data = np.bincount(pat.inverse, weights=vals, minlength=len(pat.indices))
+            data[pat.zeroed] = 0.0
+            data[pat.unit] = 1.0
+            H = sp.csc_matrix((data, pat.indices, pat.indptr), shape=(n, n))
         else:
-            diag = np.arange(n)
-            data, indices, indptr = np.where(pin, 1.0, 0.0), diag, np.arange(n + 1)
-        H = sp.csc_matrix((data, indices, indptr), shape=(n, n))
+            H = sp.csc_matrix((np.where(pin, 1.0, 0.0), np.arange(n), np.arange(n + 1)), shape=(n, n))
+        dynamic += fixed[1:]
         if dynamic:
             rows = np.concatenate([t[0] for t in dynamic])
             cols = np.concatenate([t[1] for t in dynamic])
@@ -129,21 +142,18 @@ class System:
             H = (H + sp.coo_matrix((vals, (rows, cols)), shape=(n, n)).tocsc()).tocsc()
         return H
 
-    def _build_pattern(self, rows: np.ndarray, cols: np.ndarray):
-        """(rows, cols, inverse map, CSC indices, indptr, positions zeroed by a pin, unit diagonal
-        positions, the pins it was built for) of a fixed triplet set plus the whole diagonal."""
+    def _build_pattern(self, rows: np.ndarray, cols: np.ndarray, pin: np.ndarray) -> "_Pattern":
+        """The CSC pattern of a fixed triplet set plus the whole diagonal, with the positions
+        a pin zeroes and the pinned diagonal."""
         n = self.layout.n_dof
         diag = np.arange(n)
         r, c = np.concatenate([rows, diag]), np.concatenate([cols, diag])
         keys, inv = np.unique(c.astype(np.int64) * n + r, return_inverse=True)   # column-major order
         kc, kr = keys // n, keys % n
         indptr = np.concatenate([[0], np.cumsum(np.bincount(kc, minlength=n))])
-        pin = np.zeros(n, dtype=bool)
-        pin[self.pinned] = True
-        zero = np.flatnonzero(pin[kr] | pin[kc])
-        unit = np.flatnonzero(pin[kr] & (kr == kc))
-        return (rows, cols, inv[: len(rows)], kr.astype(np.int32), indptr.astype(np.int32), zero, unit,
-                np.array(self.pinned, copy=True))
+        return _Pattern(rows=rows, inverse=inv[: len(rows)], indices=kr.astype(np.int32),
+                        indptr=indptr.astype(np.int32), zeroed=np.flatnonzero(pin[kr] | pin[kc]),
+                        unit=np.flatnonzero(pin[kr] & (kr == kc)), pinned=np.array(self.pinned, copy=True))
 
     def dW_dF(self, x: np.ndarray) -> np.ndarray:
         """∂W/∂F̄ (2, 2) at fixed positions (N·mm/mm): the virial of the cross-cell forces."""

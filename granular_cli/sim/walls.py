@@ -73,7 +73,7 @@ class Walls:
             t = np.broadcast_to(np.array([-nu[1], nu[0]]), (int(act.sum()), 2))
             rot = self.rot[act]
             sets.append(FrictionalContacts.build(-de[w, act], t, [(self.points[act], 1.0)],
-                                                 [(rot, np.where(rot >= 0, -1.0, 0.0))],
+                                                 [(rot, -1.0)],          # a soft node's −1 slot is empty
                                                  np.zeros((int(act.sum()), 2), dtype=np.int64)))
         return FrictionalContacts.concat(sets)
 

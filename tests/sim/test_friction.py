@@ -29,7 +29,7 @@ def _anchored(mu=0.3):
     x[: L.n_geometric] += 0.01 * np.random.default_rng(0).standard_normal((L.n_geometric, 2))
     system.F_bar = F
     system.refresh(x)
-    system.begin_increment(x, x, F)
+    system.anchor(x, F)
     friction = next(p for p in system.pieces if p.name == "friction")
     return system, friction, x, F
 
