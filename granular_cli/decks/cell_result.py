@@ -48,10 +48,7 @@ class CellResult:
 
     def at(self, strain: float) -> float:
         """σ_eng interpolated at ``strain`` (NaN outside the range reached)."""
-        s, v = self.strain[::-1], self.stress_MPa[::-1]  # strain decreases: make it increase
-        if len(s) == 0 or strain < s[0] - 1e-12 or strain > s[-1] + 1e-12:
-            return float("nan")
-        return float(np.interp(strain, s, v))
+        return stress_at(self.strain, self.stress_MPa, strain)
 
     def to_dict(self) -> dict:
         return {"strain": self.strain.tolist(), "stress_MPa": self.stress_MPa.tolist(),
@@ -60,6 +57,14 @@ class CellResult:
                 "max_contact_pressure_MPa": self.contact_pressure_MPa.tolist(),
                 "centroids": {"strain": self.centroid_strain.tolist(), "kinds": list(self.kinds),
                               "xy_mm": self.centroids.tolist()}}
+
+
+def stress_at(strains: np.ndarray, stresses: np.ndarray, strain: float) -> float:
+    """σ_eng interpolated at ``strain`` along a run whose strain decreases (NaN outside it)."""
+    s, v = strains[::-1], stresses[::-1]  # strain decreases: make it increase
+    if len(s) == 0 or strain < s[0] - 1e-12 or strain > s[-1] + 1e-12:
+        return float("nan")
+    return float(np.interp(strain, s, v))
 
 
 def _polygon_centroid(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import OutputError
-from .cell_result import frd_fields
+from .cell_result import frd_fields, stress_at
 from .deck import read_meta
 from .results import read_dat_totals
 
@@ -61,10 +61,7 @@ class SpecimenResult:
 
     def at(self, strain: float) -> float:
         """σ_eng interpolated at ``strain`` (NaN outside the range reached)."""
-        s, v = self.strain[::-1], self.stress_MPa[::-1]
-        if len(s) == 0 or strain < s[0] - 1e-12 or strain > s[-1] + 1e-12:
-            return float("nan")
-        return float(np.interp(strain, s, v))
+        return stress_at(self.strain, self.stress_MPa, strain)
 
     def to_dict(self) -> dict:
         return {"model": "full", "strain": self.strain.tolist(), "stress_MPa": self.stress_MPa.tolist(),
