@@ -28,6 +28,15 @@ def test_bad_input_exits_2_with_one_line(cli, tmp_path):
     assert not (tmp_path / "mu.json").exists()
     r = cli("simulate", d)
     assert r.returncode == 2 and "scene" in r.stderr
+    # a scene file with an unphysical contact smoothing: one line naming the field, nothing run
+    good = tmp_path / "good.json"
+    assert cli("scene", d, "--strain", "-0.02", "-o", good).returncode == 0
+    doc = json.loads(good.read_text())
+    doc["resolution"]["smoothing"] = -1.0
+    bad = tmp_path / "bad-smoothing.json"
+    bad.write_text(json.dumps(doc))
+    r = cli("simulate", bad, "--json")
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "smoothing" in r.stderr and r.stdout == ""
 
 
 def test_specimen_scene_is_a_fixture_and_simulates(cli, tmp_path):
@@ -44,6 +53,9 @@ def test_specimen_scene_is_a_fixture_and_simulates(cli, tmp_path):
     assert all(v == v for v in out["stress_MPa"]) and out["stress_MPa"][-1] <= 0
     r = cli("scene", sp, "--cells", "2x2", "-o", tmp_path / "bad.json")
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--cells" in r.stderr
+    r = cli("scene", sp, "--mu-wall", "-0.2", "-o", tmp_path / "bad-wall.json")
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "mu_wall" in r.stderr and "-0.2" in r.stderr
+    assert not (tmp_path / "bad-wall.json").exists()
     m = tmp_path / "mu.json"
     assert cli("scene", sp, "--mu", "0.1", "--mu-wall", "0.2", "-o", m).returncode == 0
     doc = json.loads(m.read_text())

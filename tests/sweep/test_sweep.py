@@ -77,6 +77,15 @@ def test_friction_is_part_of_the_case_and_reaches_the_simulator():
         make_cases("P8'->P7'", [0.4], strain=-0.05, engine="builtin", mu=-0.1)
 
 
+def test_sweep_cli_refuses_a_negative_mu_and_writes_nothing(tmp_path):
+    from tests.conftest import run_cli
+
+    out = tmp_path / "r.csv"
+    r = run_cli("sweep", "P8p-P7p", "--chi", "0.4", "--mu", "-1", "--workers", "0", "-o", out)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--mu" in r.stderr and "-1" in r.stderr
+    assert not out.exists()
+
+
 def test_run_case_never_raises():
     row = run_case(Case("P8'->P7'", 0.4, -0.2, "no-such-engine").to_dict())
     assert row["error"].startswith("KeyError")
