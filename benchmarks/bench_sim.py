@@ -1,6 +1,8 @@
 """Built-in simulator: time of the paper's unit cell to ε = −0.3, and accuracy vs time.
 
-Run:  python benchmarks/bench_sim.py [--ccx RESULT.json ...] [--cells 1x1] [--mu 0.1]
+Run:  python benchmarks/bench_sim.py [--ccx RESULT.json ...] [--cells 1x1] [--mu 0.1] [--perturbation 0] [--no-levels]
+
+CalculiX references: ``python benchmarks/ccx_reference.py --mesh 0.6 --mu 0 -o RESULT.json``.
 
 1. The paper's scene (P8'->P7', χ = 0.4, θ = 30°, periodic primitive cell, default
    resolution) to ε = −0.3: wall time (best of 3, time.perf_counter), Newton
@@ -20,6 +22,7 @@ import time
 
 import numpy as np
 
+from granular_cli.decks.cell_result import stress_at
 from granular_cli.documents import SceneResolution
 from granular_cli.geometry.design import make_design
 from granular_cli.materials import shipped_material
@@ -28,9 +31,10 @@ from granular_cli.sim import scene_from_design, simulate
 SOFT, HARD = shipped_material("DM60"), shipped_material("VeroWhite")
 
 
-def _scene(cells, strain, rings=8, d_strain=0.01, mu=0.0):
-    return scene_from_design(make_design(), SOFT, HARD, cells=cells, strain=strain, d_strain=d_strain, mu=mu,
-                             resolution=SceneResolution(rings=rings))
+def _scene(cells, strain, rings=8, d_strain=0.01, mu=0.0, perturbation=None):
+    sc = scene_from_design(make_design(), SOFT, HARD, cells=cells, strain=strain, d_strain=d_strain, mu=mu,
+                           resolution=SceneResolution(rings=rings))
+    return sc if perturbation is None else sc.model_copy(update={"perturbation_mm": perturbation})
 
 
 def _best_of(scene, n=3):
@@ -43,6 +47,11 @@ def _best_of(scene, n=3):
         times.append(dt)
         best = (dt, r) if best is None or dt < best[0] else best
     return best[0], best[1], float(np.median(times))
+
+
+def _at(strain, stress, e):
+    """σ_eng at ε = e along a run (strain decreasing), NaN outside it."""
+    return stress_at(np.asarray(strain), np.asarray(stress), e)
 
 
 def _rms(strain, stress, ref_strain, ref_stress, lo=-0.2):
@@ -58,15 +67,21 @@ def main() -> None:
     ap.add_argument("--ccx", nargs="*", default=[], help="CalculiX unit-cell results (JSON)")
     ap.add_argument("--cells", default="1x1")
     ap.add_argument("--mu", type=float, default=0.0, help="particle friction (compare with CalculiX runs of the same μ)")
+    ap.add_argument("--perturbation", type=float, default=None, help="seeded jitter, mm (default: the scene's 1e-3)")
+    ap.add_argument("--no-levels", action="store_true", help="only the timed run to -0.3 (e.g. for a 2x2 cell)")
     args = ap.parse_args()
     cells = tuple(int(c) for c in args.cells.split("x"))
 
-    dt, r, med = _best_of(_scene(cells, -0.3, mu=args.mu), n=5)
+    dt, r, med = _best_of(_scene(cells, -0.3, mu=args.mu, perturbation=args.perturbation), n=5)
     print(f"paper unit cell {args.cells} to ε = -0.3: {dt:.3f} s best, {med:.3f} s median of 5, {r.n_dof} dof, "
           f"{int(r.iterations.sum())} Newton iterations in {len(r.strain)} increments, "
           f"first hard-hard touch ε = {r.first_touch_strain()}, σ_eng(-0.3) = {r.stress_MPa[-1]:.4f} MPa, "
           f"transformed = {r.transformed}, all converged = {bool(r.converged.all())}")
     print("  time shares: " + ", ".join(f"{k} {100 * v:.0f} %" for k, v in r.time_shares().items()))
+    marks = (-0.01, -0.05, -0.1, -0.15, -0.2, -0.3)
+    print("  σ_eng MPa at ε " + ", ".join(f"{e:g}: {_at(r.strain, r.stress_MPa, e):.4f}" for e in marks))
+    if args.no_levels:
+        return
 
     levels = [(4, 0.02), (6, 0.02), (6, 0.01), (8, 0.02), (8, 0.01), (12, 0.01), (16, 0.005)]
     runs = {}
@@ -82,6 +97,8 @@ def main() -> None:
                      np.array(c["strain"]), np.array(c["stress_MPa"])))
         print(f"ratio to CalculiX {c['mesh_mm']} mm (same scene to ε = -0.2): {c['wall_s']:.1f} s / "
               f"{default_time:.3f} s (default level, best of 3) = {c['wall_s'] / default_time:.0f}x")
+        ce, cs = np.array(c["strain"]), np.array(c["stress_MPa"])
+        print("  its σ_eng MPa at ε " + ", ".join(f"{e:g}: {_at(ce, cs, e):.4f}" for e in marks[:-1]))
     print("\naccuracy vs time, ε to -0.2 (RMS error of σ_eng over [0, -0.2] / RMS of the reference)")
     head = f"{'rings':>5} {'Δε':>6} {'dof':>6} {'time s':>7} " + " ".join(f"{name[:30]:>31}" for name, _, _ in refs)
     print(head)

@@ -1,0 +1,46 @@
+"""CalculiX reference run of the paper's unit cell, written as JSON for bench_sim.py --ccx.
+
+Run:  python benchmarks/ccx_reference.py --mesh 0.6 --mu 0 [--cells 1x1] [--strain -0.2] [--threads 1] -o RESULT.json
+
+The deck is ``granular_cli.decks.run_unit_cell(make_design(), cells=, mesh_mm=, strain=, mu=)``
+(the decks' CPS4R-type plane-stress cell); the JSON holds strain, stress_MPa, mesh_mm, mu, wall_s
+(time.perf_counter around the whole run: deck, mesh, solve, read-back), converged, message and
+the deformed centroids with their kinds.  The figures in docs/sim.md (0.6 mm, μ = 0 and 0.1; the
+2×2 cell at 1.2 mm to −0.3) were made this way.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+from granular_cli.decks import run_unit_cell
+from granular_cli.geometry.design import make_design
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--mesh", type=float, default=0.6, help="element size, mm")
+    ap.add_argument("--mu", type=float, default=0.0, help="particle friction")
+    ap.add_argument("--cells", default="1x1")
+    ap.add_argument("--strain", type=float, default=-0.2)
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("-o", "--output", required=True)
+    a = ap.parse_args()
+    cells = tuple(int(c) for c in a.cells.split("x"))
+    t = time.perf_counter()
+    r = run_unit_cell(make_design(), cells=cells, mesh_mm=a.mesh, strain=a.strain, mu=a.mu, threads=a.threads,
+                      timeout_s=3600)
+    out = {"mesh_mm": a.mesh, "mu": a.mu, "cells": a.cells, "wall_s": time.perf_counter() - t,
+           "converged": r.converged, "message": r.message, "strain": r.strain.tolist(),
+           "stress_MPa": r.stress_MPa.tolist(), "kinds": list(r.kinds),
+           "centroid_strain": r.centroid_strain.tolist(), "centroids": r.centroids.tolist()}
+    with open(a.output, "w") as f:
+        json.dump(out, f)
+    print(f"CalculiX {a.cells} cell, {a.mesh} mm, μ = {a.mu}, to ε = {a.strain}: {out['wall_s']:.1f} s, "
+          f"converged = {r.converged} ({r.message}) -> {a.output}")
+
+
+if __name__ == "__main__":
+    main()
