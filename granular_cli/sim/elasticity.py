@@ -3,7 +3,8 @@
 Per element e with reference shape-function gradients ∇N_a (3, 2) and area A_e:
 F = Σ_a x_a ⊗ ∇N_a,  W_e = A_e W(F),  ∂W_e/∂x_a = A_e P ∇N_a,
 ∂²W_e/∂x_a∂x_b = A_e ∇N_a · 𝔸 · ∇N_b   with 𝔸 = ∂P/∂F (hyperelastic.py).
-All elements of all soft discs are evaluated in one vectorised call.
+All elements of all soft discs are evaluated in one compiled loop (``kernels``); the
+vectorised numpy form (``reference_evaluate``) is its reference.
 """
 
 from __future__ import annotations
@@ -11,7 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from .evaluation import Evaluation, block_triplets, point_dofs
-from .hyperelastic import MooneyRivlinPS
+from .hyperelastic import _L3_MAXIT, _L3_TOL, MooneyRivlinPS
+from .kernels import element_loop
 from .layout import Layout
 
 __all__ = ["SoftElasticity"]
@@ -54,6 +56,20 @@ class SoftElasticity:
         return np.matmul(np.swapaxes(x[self.tri], 1, 2), self.dN)     # F_ij = Σ_a x_ai ∂N_a/∂X_j
 
     def evaluate(self, x: np.ndarray, F_bar: np.ndarray, order: int = 2) -> Evaluation:
+        """The compiled element loop (``kernels.element_loop``)."""
+        if self._l3 is None:
+            self._l3 = np.ones(len(self.tri))
+        c, E = self.material._table
+        energy, grad, K, jmin = element_loop(np.ascontiguousarray(x, dtype=float), self.tri, self.dN, self.area, c, E,
+                                             3.0 * (self.material.C10 + self.material.C01), self.material.D1, self._l3, order, _L3_TOL, _L3_MAXIT, self.n_dof)
+        if jmin <= 0.0:
+            raise FloatingPointError(f"element inverted: det F = {jmin:.3g} ≤ 0")
+        hess = (self._rows, self._cols, K.reshape(-1)) if order >= 2 else None
+        return Evaluation(energy, grad, hess, np.zeros((2, 2)))
+
+    def reference_evaluate(self, x: np.ndarray, F_bar: np.ndarray, order: int = 2) -> Evaluation:
+        """The same with numpy over all elements at once (``MooneyRivlinPS.response``): the
+        reference the compiled loop is tested against."""
         F = self.deformation(x)
         W, P, A, l3 = self.material.response(F, order=order, l0=self._l3)
         self._l3 = l3

@@ -122,7 +122,7 @@ class MooneyRivlinPS:
             bad = float(j.min())
             raise FloatingPointError(f"element inverted: det F = {bad:.3g} ≤ 0")
         l = self.thickness_stretch(a, j, l0)
-        U, g, H = self.derivatives(a, j, l, order=2)
+        U, g, H = self.derivatives(a, j, l, order=order)
         Wa, Wj = g[:, 0], g[:, 1]
         cof = np.stack([F[:, 1, 1], -F[:, 1, 0], -F[:, 0, 1], F[:, 0, 0]], axis=1)
         Ff = F.reshape(-1, 4)

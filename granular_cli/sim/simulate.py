@@ -181,7 +181,7 @@ def _solve_increment(system: System, x: np.ndarray, tol: float, max_it: int, fre
     state = minimiser.init(x.ravel(), fn, free)
     energies = [state.energy]
     while np.max(np.abs(state.grad)) > tol and state.iterations < max_it:
-        state = minimiser.step(state, fn, system.max_step, 2 * system.layout.n_geometric)
+        state = minimiser.step(state, fn, system.max_step)
         if state.failed:
             break
         energies.append(state.energy)

@@ -4,6 +4,8 @@ virial is ∂W/∂F̄; the disc mesh is conforming."""
 import numpy as np
 import pytest
 import scipy.sparse as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from granular_cli.geometry.design import make_design
 from granular_cli.geometry.loading import applied_gradient
@@ -72,3 +74,40 @@ def test_every_piece_derivatives_match_finite_differences():
         dW = (piece.evaluate(x, F + dF, 1).energy - piece.evaluate(x, F - dF, 1).energy) / 2
         assert dW == pytest.approx(np.sum(ev.dW_dF * dF), rel=1e-5, abs=1e-14), piece
     assert active == 4       # elasticity, soft–hard, hard–hard and soft–soft contact all exercised
+
+
+@settings(max_examples=25, deadline=None)
+@given(strain=st.floats(-0.45, 0.1), noise=st.floats(0.0, 0.05), seed=st.integers(0, 2**16), order=st.sampled_from([1, 2]))
+def test_compiled_element_loop_is_the_numpy_model(strain, noise, seed, order):
+    """The soft discs' compiled loop (kernels.element_loop) against the vectorised numpy
+    form over random deformed states: energy, gradient and stiffness agree to 1e-10
+    relative — both do the same arithmetic in another order, so only rounding (≈1e-14)
+    separates them, with λ3 converged to 1e-12 in each."""
+    system, x0, _ = _crowded_state()
+    el = system.pieces[0]
+    F = applied_gradient(30.0, strain)
+    x = x0 @ F.T + noise * np.random.default_rng(seed).standard_normal(x0.shape)
+    el._l3 = None
+    a = el.evaluate(x, F, order)
+    el._l3 = None
+    b = el.reference_evaluate(x, F, order)
+    assert a.energy == pytest.approx(b.energy, rel=1e-10)
+    assert np.abs(a.grad - b.grad).max() <= 1e-10 * np.abs(b.grad).max()
+    if order == 2:
+        assert np.abs(a.hess[2] - b.hess[2]).max() <= 1e-10 * np.abs(b.hess[2]).max()
+        assert a.hess[0] is b.hess[0] and a.hess[1] is b.hess[1]    # the same cached pattern
+    else:
+        assert a.hess is None and b.hess is None
+
+
+def test_compiled_element_loop_reports_an_inverted_element():
+    system, x, F = _crowded_state()
+    el = system.pieces[0]
+    L = system.layout
+    idx = L.body_nodes(0)
+    y = x.copy()
+    y[idx[1]] = y[idx[0]] + 10.0 * (y[idx[2]] - y[idx[0]])   # a node thrown across its neighbours
+    with pytest.raises(FloatingPointError):
+        el.reference_evaluate(y, F, 1)
+    with pytest.raises(FloatingPointError, match="element inverted"):
+        el.evaluate(y, F, 1)
