@@ -13,6 +13,7 @@ import numpy as np
 from .contact_laws import smooth_penalty
 from .evaluation import Evaluation, block_triplets, point_dofs
 from .friction import FrictionalContacts, perp
+from .kernels import pair_loop
 from .layout import Layout
 from .space import PeriodicCell
 
@@ -23,31 +24,15 @@ def pair_terms(x: np.ndarray, p: np.ndarray, q: np.ndarray, shift: np.ndarray, r
                k: np.ndarray, width: float, n_dof: int, order: int):
     """Penalty between points p and circle centres q (images shifted) with gap |Δ| − reach.
 
-    Returns energy, grad, hess triplets, ∂E/∂s (k, 2) and the gaps (k,).
+    Returns energy, grad, hess triplets, ∂E/∂s (k, 2) and the gaps (k,) — compiled
+    (``kernels.pair_loop``), one pair at a time.
     """
-    d = x[p] - x[q] - shift
-    dist = np.linalg.norm(d, axis=1)
-    g = dist - reach
-    e, de, d2e = smooth_penalty(g, k, width)
-    act = g < 0.0
-    u = d / np.maximum(dist, 1e-300)[:, None]
-    fp = de[:, None] * u                    # ∂E/∂p
-    pd, qd = point_dofs(p[:, None]), point_dofs(q[:, None])
-    grad = np.bincount(np.concatenate([pd.ravel(), qd.ravel()]), weights=np.concatenate([fp.ravel(), -fp.ravel()]),
-                       minlength=n_dof)
-    hess = None
-    if order >= 2 and act.any():
-        ua, da = u[act], dist[act]
-        uu = np.einsum("ki,kj->kij", ua, ua)
-        Kpp = d2e[act, None, None] * uu + (de[act] / da)[:, None, None] * (np.eye(2)[None] - uu)
-        K = np.zeros((len(ua), 4, 4))
-        K[:, :2, :2] = Kpp
-        K[:, 2:, 2:] = Kpp
-        K[:, :2, 2:] = -Kpp
-        K[:, 2:, :2] = -Kpp
-        dofs = np.hstack([pd[act], qd[act]])
-        hess = block_triplets(dofs, K)
-    return float(e.sum()), grad, hess, -fp, g
+    E, grad, rows, cols, vals, dEds, g = pair_loop(np.ascontiguousarray(x, dtype=float), np.asarray(p, dtype=np.int64),
+                                                   np.asarray(q, dtype=np.int64), np.ascontiguousarray(shift, dtype=float),
+                                                   np.asarray(reach, dtype=float), np.asarray(k, dtype=float),
+                                                   float(width), n_dof, order)
+    hess = (rows, cols, vals) if order >= 2 and len(vals) else None
+    return E, grad, hess, dEds, g
 
 
 class NodeCircleContact:

@@ -135,3 +135,111 @@ def element_loop(x, tri, dN, area, coef, expo, U0, D1, l3, order, l_tol, l_maxit
                                 v += dN[e, a, j] * A[2 * i + j, 2 * kk + l_] * dN[e, b, l_]
                         K[e, 6 * row + 2 * b + kk] = area[e] * v
     return energy, grad, K, jmin
+
+
+@njit(cache=True)
+def _smooth_penalty(g, k, w):
+    """contact_laws.smooth_penalty for one gap: e, e', e''."""
+    u = -g if g < 0.0 else 0.0
+    if u < w:
+        return k * u**3 / (6.0 * w), -k * u * u / (2.0 * w), k * u / w
+    return k * (0.5 * u * u - 0.5 * w * u + w * w / 6.0), -k * (u - 0.5 * w), k
+
+
+@njit(cache=True)
+def pair_loop(x, p, q, shift, reach, k, width, n_dof, order):
+    """hard_contact.pair_terms, one pair at a time: energy, gradient (n_dof,), the Hessian
+    triplets of the pressing pairs (rows, cols, vals; 16 per pair), ∂E/∂s (m, 2), gaps (m,)."""
+    m = p.shape[0]
+    grad = np.zeros(n_dof)
+    dEds = np.zeros((m, 2))
+    gaps = np.empty(m)
+    n_act = 0
+    for c in range(m):
+        dx = x[p[c], 0] - x[q[c], 0] - shift[c, 0]
+        dy = x[p[c], 1] - x[q[c], 1] - shift[c, 1]
+        gaps[c] = np.sqrt(dx * dx + dy * dy) - reach[c]
+        if gaps[c] < 0.0:
+            n_act += 1
+    nt = 16 * n_act if order >= 2 else 0
+    rows = np.empty(nt, dtype=np.int64)
+    cols = np.empty(nt, dtype=np.int64)
+    vals = np.empty(nt)
+    energy = 0.0
+    t = 0
+    dofs = np.empty(4, dtype=np.int64)
+    Kpp = np.empty((2, 2))
+    for c in range(m):
+        g = gaps[c]
+        if g >= 0.0:
+            continue
+        dx = x[p[c], 0] - x[q[c], 0] - shift[c, 0]
+        dy = x[p[c], 1] - x[q[c], 1] - shift[c, 1]
+        dist = max(np.sqrt(dx * dx + dy * dy), 1e-300)
+        ux, uy = dx / dist, dy / dist
+        e, de, d2e = _smooth_penalty(g, k[c], width)
+        energy += e
+        fx, fy = de * ux, de * uy
+        grad[2 * p[c]] += fx
+        grad[2 * p[c] + 1] += fy
+        grad[2 * q[c]] -= fx
+        grad[2 * q[c] + 1] -= fy
+        dEds[c, 0], dEds[c, 1] = -fx, -fy
+        if order < 2:
+            continue
+        # e'' u⊗u + (e'/d)(I − u⊗u) on (p, p), (q, q); minus it on (p, q), (q, p)
+        uu = ((ux * ux, ux * uy), (uy * ux, uy * uy))
+        for i in range(2):
+            for j in range(2):
+                Kpp[i, j] = d2e * uu[i][j] + (de / dist) * ((1.0 if i == j else 0.0) - uu[i][j])
+        dofs[0], dofs[1], dofs[2], dofs[3] = 2 * p[c], 2 * p[c] + 1, 2 * q[c], 2 * q[c] + 1
+        for a in range(4):
+            for b in range(4):
+                sgn = 1.0 if (a < 2) == (b < 2) else -1.0
+                rows[t] = dofs[a]
+                cols[t] = dofs[b]
+                vals[t] = sgn * Kpp[a % 2, b % 2]
+                t += 1
+    return energy, grad, rows, cols, vals, dEds, gaps
+
+
+@njit(cache=True)
+def nearest_boundary_point(x, rows_p, shift, bn, rows_j):
+    """soft_contact.NodeSegmentContact._active, one row at a time: for node p (seen through
+    the image shift) against the boundary polygon bn[j]: inside (crossing number of the
+    ray towards +x), the nearest segment (first minimum) and the parameter t on it, and
+    the distance.  Returns inside (R,), q (R, 2), ia, ib (R,), t (R,), dist (R,)."""
+    R = rows_p.shape[0]
+    nb = bn.shape[1]
+    inside = np.zeros(R, dtype=np.bool_)
+    qq = np.empty((R, 2))
+    ia = np.empty(R, dtype=np.int64)
+    ib = np.empty(R, dtype=np.int64)
+    tt = np.empty(R)
+    dd = np.empty(R)
+    for r in range(R):
+        qx = x[rows_p[r], 0] - shift[r, 0]
+        qy = x[rows_p[r], 1] - shift[r, 1]
+        qq[r, 0], qq[r, 1] = qx, qy
+        best = np.inf
+        crossings = 0
+        for s in range(nb):
+            a = bn[rows_j[r], s]
+            b = bn[rows_j[r], (s + 1) % nb]
+            ax, ay, bx, by = x[a, 0], x[a, 1], x[b, 0], x[b, 1]
+            ex, ey = bx - ax, by - ay
+            l2 = ex * ex + ey * ey
+            t = ((qx - ax) * ex + (qy - ay) * ey) / l2
+            t = min(max(t, 0.0), 1.0)
+            cx, cy = ax + t * ex - qx, ay + t * ey - qy
+            dist = np.sqrt(cx * cx + cy * cy)
+            if dist < best:
+                best = dist
+                ia[r], ib[r], tt[r] = a, b, t
+            if (ay > qy) != (by > qy):
+                xc = ax + (qy - ay) * ex / (by - ay)
+                if qx < xc:
+                    crossings += 1
+        inside[r] = crossings % 2 == 1
+        dd[r] = best
+    return inside, qq, ia, ib, tt, dd

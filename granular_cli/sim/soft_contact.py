@@ -20,6 +20,7 @@ import numpy as np
 from .contact_laws import smooth_penalty
 from .evaluation import Evaluation, block_triplets, point_dofs
 from .friction import FrictionalContacts
+from .kernels import nearest_boundary_point
 from .layout import Layout
 from .space import PeriodicCell
 
@@ -59,27 +60,12 @@ class NodeSegmentContact:
         self.rows_p, self.rows_j, self.rows_n, self.rows_k = p[keep], jj[keep], nn[keep], kk[keep]
 
     def _active(self, x: np.ndarray, F_bar: np.ndarray):
+        """(in contact (R,), node in the target's frame q (R, 2), nearest segment's ends ia, ib
+        and parameter t) of every candidate row — compiled (``kernels.nearest_boundary_point``)."""
         s = self.space.shifts(F_bar, self.rows_n)
-        q = x[self.rows_p] - s                                  # node in the target's frame
-        ia = self.bn[self.rows_j]                               # (R, nb)
-        ib = np.roll(ia, -1, axis=1)
-        A, B = x[ia], x[ib]
-        e = B - A
-        l2 = np.einsum("rki,rki->rk", e, e)
-        w = q[:, None, :] - A
-        t = np.clip(np.einsum("rki,rki->rk", w, e) / l2, 0.0, 1.0)
-        C = A + t[..., None] * e
-        dist = np.linalg.norm(q[:, None, :] - C, axis=2)
-        # crossing number of the ray from q towards +x
-        ay, by = A[..., 1], B[..., 1]
-        straddle = (ay > q[:, None, 1]) != (by > q[:, None, 1])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            xc = A[..., 0] + (q[:, None, 1] - ay) * e[..., 0] / (by - ay)
-        inside = (np.count_nonzero(straddle & (q[:, None, 0] < xc), axis=1) % 2) == 1
-        k = np.argmin(dist, axis=1)
-        r = np.arange(len(q))
-        act = inside & (dist[r, k] < self.depth)
-        return act, q, ia[r, k], ib[r, k], t[r, k]
+        inside, q, ia, ib, t, dist = nearest_boundary_point(np.ascontiguousarray(x, dtype=float), self.rows_p,
+                                                            np.ascontiguousarray(s, dtype=float), self.bn, self.rows_j)
+        return inside & (dist < self.depth), q, ia, ib, t
 
     def frictional_contacts(self, x: np.ndarray, F_bar: np.ndarray) -> FrictionalContacts:
         """Node p on segment (a, b) at its nearest point a + t(b − a): slip along the segment,
