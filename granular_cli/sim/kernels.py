@@ -243,3 +243,78 @@ def nearest_boundary_point(x, rows_p, shift, bn, rows_j):
         inside[r] = crossings % 2 == 1
         dd[r] = best
     return inside, qq, ia, ib, tt, dd
+
+
+@njit(cache=True)
+def csc_from_triplets(rows, cols, vals, n, pinned):
+    """Sum duplicate (row, col, val) triplets into CSC arrays (data, indices, indptr) of an
+    n × n matrix with sorted row indices and every diagonal entry present; rows and columns
+    of ``pinned`` dofs (bool (n,)) are zeroed and their diagonal set to 1."""
+    nt = rows.shape[0]
+    count = np.zeros(n + 1, dtype=np.int64)
+    for t in range(nt):
+        count[cols[t] + 1] += 1
+    for j in range(n):
+        count[j + 1] += 1                      # the diagonal
+    for j in range(n):
+        count[j + 1] += count[j]
+    start = count.copy()
+    r_sorted = np.empty(nt + n, dtype=np.int64)
+    v_sorted = np.empty(nt + n)
+    for j in range(n):
+        r_sorted[start[j]] = j
+        v_sorted[start[j]] = 0.0
+        start[j] += 1
+    for t in range(nt):
+        c = cols[t]
+        r_sorted[start[c]] = rows[t]
+        v_sorted[start[c]] = vals[t]
+        start[c] += 1
+    indptr = np.zeros(n + 1, dtype=np.int32)
+    indices = np.empty(nt + n, dtype=np.int32)
+    data = np.empty(nt + n)
+    mark = np.full(n, -1, dtype=np.int64)     # position of row r in the current column
+    nnz = 0
+    for j in range(n):
+        col_start = nnz
+        for s in range(count[j], count[j + 1]):
+            r = r_sorted[s]
+            if mark[r] < col_start:
+                mark[r] = nnz
+                indices[nnz] = r
+                data[nnz] = v_sorted[s]
+                nnz += 1
+            else:
+                data[mark[r]] += v_sorted[s]
+        # sort the column's rows (insertion sort: a column holds a few dozen entries)
+        for a in range(col_start + 1, nnz):
+            ri, di = indices[a], data[a]
+            b = a - 1
+            while b >= col_start and indices[b] > ri:
+                indices[b + 1] = indices[b]
+                data[b + 1] = data[b]
+                b -= 1
+            indices[b + 1] = ri
+            data[b + 1] = di
+        for a in range(col_start, nnz):
+            if pinned[j] or pinned[indices[a]]:
+                data[a] = 1.0 if indices[a] == j else 0.0
+        indptr[j + 1] = nnz
+    return data[:nnz].copy(), indices[:nnz].copy(), indptr
+
+
+@njit(cache=True)
+def diagonal_positions(indptr, indices, n):
+    """(n,) position in ``data`` of each diagonal entry of a CSC matrix with sorted row
+    indices and a full diagonal."""
+    pos = np.empty(n, dtype=np.int64)
+    for j in range(n):
+        lo, hi = indptr[j], indptr[j + 1]
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if indices[mid] < j:
+                lo = mid + 1
+            else:
+                hi = mid
+        pos[j] = lo
+    return pos

@@ -2,7 +2,8 @@
 
 ``init(x, energy_fn, free)`` -> NewtonState; ``step(state, energy_fn, max_step)`` ->
 NewtonState (one iteration).  ``energy_fn(x, order)`` returns (energy, gradient (n,),
-Hessian csc or None); pinned dofs come with zero gradient and a unit diagonal.
+Hessian csc with sorted rows and the whole diagonal present, or None); pinned dofs come
+with zero gradient and a unit diagonal.
 
 The Hessian may be indefinite (buckling, contact switching) or singular (a rattling
 hard disc, the translation mode): we solve (H + μ D) d = −g with D = diag(H) floored,
@@ -22,8 +23,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+import qdldl
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
+
+from .kernels import diagonal_positions
 
 __all__ = ["NewtonState", "init", "step"]
 
@@ -54,11 +57,22 @@ def init(x: np.ndarray, energy_fn, free: np.ndarray) -> NewtonState:
     return NewtonState(x=x, energy=E, grad=g, free=free)
 
 
-def _factor(A: sp.csc_matrix):
-    """Sparse LU of a symmetric matrix: minimum degree on AᵀA + A, diagonal pivots
-    preferred — about half the time of the default column ordering on these meshes."""
-    return spla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.01,
-                     options={"SymmetricMode": True})
+class _Factor:
+    """LDLᵀ of the damped matrices of one iteration (qdldl: AMD ordering, no pivoting —
+    the damped Hessians here have a positive diagonal; a zero pivot raises RuntimeError
+    and the caller damps more).  They share one pattern (only the diagonal changes with
+    μ), so the ordering and the symbolic factorisation are done once and each further μ
+    costs only the numeric one — about 4× faster than SuperLU's LU on these meshes."""
+
+    def __init__(self):
+        self._solver = None
+
+    def solve(self, A: sp.csc_matrix, b: np.ndarray) -> np.ndarray:
+        if self._solver is None:
+            self._solver = qdldl.Solver(A)
+        else:
+            self._solver.update(A)
+        return self._solver.solve(b)
 
 
 def step(state: NewtonState, energy_fn, max_step: float = np.inf, n_moving: int | None = None) -> NewtonState:
@@ -71,14 +85,19 @@ def step(state: NewtonState, energy_fn, max_step: float = np.inf, n_moving: int 
     x, free = state.x, state.free
     H = state.hess if state.hess is not None else energy_fn(x, 2)[2]
     g = np.where(free, state.grad, 0.0)
-    diag = np.abs(H.diagonal())
+    dpos = diagonal_positions(H.indptr, H.indices, H.shape[0])    # H: sorted rows, full diagonal
+    h0 = H.data[dpos]
+    diag = np.abs(h0)
     floor = max(float(diag[free].mean()), 1e-30)
     D = np.maximum(diag, _FLOOR * floor)
     mu = state.mu
+    damped = H.copy()
+    factor = _Factor()
     while mu <= _MU_MAX:
+        damped.data[dpos] = h0 + mu * D
         try:
-            d = _factor((H + sp.diags(mu * D, format="csc")).tocsc()).solve(-g)
-        except RuntimeError:                                # exactly singular: damp more
+            d = factor.solve(damped, -g)
+        except RuntimeError:                                # a zero pivot: damp more
             d = None
         if d is not None and np.all(np.isfinite(d)):
             d = np.where(free, d, 0.0)

@@ -19,28 +19,14 @@ from __future__ import annotations
 import time
 from collections import defaultdict
 from dataclasses import dataclass, field
-from typing import NamedTuple
-
 import numpy as np
 import scipy.sparse as sp
 
+from .kernels import csc_from_triplets
 from .layout import Layout
 from .space import PeriodicCell  # or fixture_space.FixtureSpace (same interface)
 
 __all__ = ["System"]
-
-
-class _Pattern(NamedTuple):
-    """A cached CSC pattern (``System._assemble``): built for the index arrays ``rows`` and
-    the pins ``pinned``; ``inverse`` maps each triplet to its entry."""
-
-    rows: np.ndarray
-    inverse: np.ndarray
-    indices: np.ndarray
-    indptr: np.ndarray
-    zeroed: np.ndarray
-    unit: np.ndarray
-    pinned: np.ndarray
 
 
 @dataclass
@@ -54,7 +40,7 @@ class System:
     max_step: float = np.inf          # mm a point may move per Newton iteration (minimiser.step)
     pinned: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     _x_ref: np.ndarray | None = field(default=None, repr=False)
-    _pattern: "_Pattern | None" = field(default=None, repr=False)
+    _pin: np.ndarray | None = field(default=None, repr=False)
 
     def refresh(self, x: np.ndarray) -> None:
         """Rebuild contact candidate lists at positions x (n_points, 2), once per increment."""
@@ -107,53 +93,25 @@ class System:
         H = None
         if order >= 2:
             t0 = time.perf_counter()
-            H = self._assemble([(getattr(p, "fixed_pattern", False), e.hess)
-                                for p, e in zip(self.pieces, evs) if e.hess is not None])
+            H = self._assemble([e.hess for e in evs if e.hess is not None])
             self.timings["solver"] += time.perf_counter() - t0
         return E, g, H
 
     def _assemble(self, trip) -> sp.csc_matrix:
-        """(fixed, triplets) pairs -> CSC.  The triplets of a piece with a ``fixed_pattern``
-        (the elements: their connectivity never changes) are summed onto a pattern cached at
-        the first assembly with one bincount; the rest (contacts, changing every evaluation)
-        go through COO and are added."""
+        """Triplets of every piece -> CSC with sorted rows, the whole diagonal present and the
+        pinned rows and columns unit (one compiled pass, ``kernels.csc_from_triplets``)."""
         n = self.layout.n_dof
-        pin = np.zeros(n, dtype=bool)
-        pin[self.pinned] = True
-        fixed = [t for f, t in trip if f]
-        dynamic = [t for f, t in trip if not f]
-        if fixed:
-            rows, cols, vals = fixed[0]
-            pat = self._pattern
-            if pat is None or pat.rows is not rows or not np.array_equal(pat.pinned, self.pinned):
-                pat = self._pattern = self._build_pattern(rows, cols, pin)
-            data = np.bincount(pat.inverse, weights=vals, minlength=len(pat.indices))
-            data[pat.zeroed] = 0.0
-            data[pat.unit] = 1.0
-            H = sp.csc_matrix((data, pat.indices, pat.indptr), shape=(n, n))
-        else:
-            H = sp.csc_matrix((np.where(pin, 1.0, 0.0), np.arange(n), np.arange(n + 1)), shape=(n, n))
-        dynamic += fixed[1:]
-        if dynamic:
-            rows = np.concatenate([t[0] for t in dynamic])
-            cols = np.concatenate([t[1] for t in dynamic])
-            vals = np.concatenate([t[2] for t in dynamic])
-            vals = np.where(pin[rows] | pin[cols], 0.0, vals)
-            H = (H + sp.coo_matrix((vals, (rows, cols)), shape=(n, n)).tocsc()).tocsc()
+        if self._pin is None or len(self._pin) != n or not np.array_equal(np.flatnonzero(self._pin), self.pinned):
+            self._pin = np.zeros(n, dtype=bool)
+            self._pin[self.pinned] = True
+        rows = np.concatenate([t[0] for t in trip]) if trip else np.zeros(0, dtype=np.int64)
+        cols = np.concatenate([t[1] for t in trip]) if trip else np.zeros(0, dtype=np.int64)
+        vals = np.concatenate([t[2] for t in trip]) if trip else np.zeros(0)
+        data, indices, indptr = csc_from_triplets(rows.astype(np.int64, copy=False), cols.astype(np.int64, copy=False),
+                                                  vals.astype(float, copy=False), n, self._pin)
+        H = sp.csc_matrix((data, indices, indptr), shape=(n, n))
+        H.has_sorted_indices = True
         return H
-
-    def _build_pattern(self, rows: np.ndarray, cols: np.ndarray, pin: np.ndarray) -> "_Pattern":
-        """The CSC pattern of a fixed triplet set plus the whole diagonal, with the positions
-        a pin zeroes and the pinned diagonal."""
-        n = self.layout.n_dof
-        diag = np.arange(n)
-        r, c = np.concatenate([rows, diag]), np.concatenate([cols, diag])
-        keys, inv = np.unique(c.astype(np.int64) * n + r, return_inverse=True)   # column-major order
-        kc, kr = keys // n, keys % n
-        indptr = np.concatenate([[0], np.cumsum(np.bincount(kc, minlength=n))])
-        return _Pattern(rows=rows, inverse=inv[: len(rows)], indices=kr.astype(np.int32),
-                        indptr=indptr.astype(np.int32), zeroed=np.flatnonzero(pin[kr] | pin[kc]),
-                        unit=np.flatnonzero(pin[kr] & (kr == kc)), pinned=np.array(self.pinned, copy=True))
 
     def dW_dF(self, x: np.ndarray) -> np.ndarray:
         """∂W/∂F̄ (2, 2) at fixed positions (N·mm/mm): the virial of the cross-cell forces."""
