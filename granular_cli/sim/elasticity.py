@@ -23,6 +23,7 @@ class SoftElasticity:
     """Energy piece of every soft disc in ``layout`` (effect ``soft-hyperelastic``)."""
 
     name = "soft-hyperelastic"
+    fixed_pattern = True        # the same Hessian index arrays every evaluation (System caches their pattern)
 
     def __init__(self, layout: Layout, material: MooneyRivlinPS):
         self.material = material

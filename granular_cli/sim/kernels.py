@@ -318,3 +318,78 @@ def diagonal_positions(indptr, indices, n):
                 hi = mid
         pos[j] = lo
     return pos
+
+
+@njit(cache=True)
+def csc_slots(indptr, indices, rows, cols):
+    """(t,) position in ``data`` of each triplet (rows[t], cols[t]) of a CSC pattern with
+    sorted row indices that holds them all."""
+    out = np.empty(rows.shape[0], dtype=np.int64)
+    for t in range(rows.shape[0]):
+        lo, hi = indptr[cols[t]], indptr[cols[t] + 1]
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if indices[mid] < rows[t]:
+                lo = mid + 1
+            else:
+                hi = mid
+        out[t] = lo
+    return out
+
+
+@njit(cache=True)
+def scatter_add(n_data, slots, vals):
+    """data (n_data,) with data[slots[t]] += vals[t]."""
+    data = np.zeros(n_data)
+    for t in range(slots.shape[0]):
+        data[slots[t]] += vals[t]
+    return data
+
+
+@njit(cache=True)
+def csc_merge(fp, fi, fd, dp, di, dd, n, pinned):
+    """The sum of two n × n CSC matrices with sorted rows (merged column by column), the
+    rows and columns of ``pinned`` dofs zeroed and their diagonal set to 1."""
+    nnz_max = fi.shape[0] + di.shape[0]
+    indptr = np.zeros(n + 1, dtype=np.int32)
+    indices = np.empty(nnz_max, dtype=np.int32)
+    data = np.empty(nnz_max)
+    k = 0
+    for j in range(n):
+        a, a_end, b, b_end = fp[j], fp[j + 1], dp[j], dp[j + 1]
+        while a < a_end or b < b_end:
+            if b >= b_end or (a < a_end and fi[a] < di[b]):
+                r, v = fi[a], fd[a]
+                a += 1
+            elif a >= a_end or di[b] < fi[a]:
+                r, v = di[b], dd[b]
+                b += 1
+            else:
+                r, v = fi[a], fd[a] + dd[b]
+                a += 1
+                b += 1
+            if pinned[j] or pinned[r]:
+                v = 1.0 if r == j else 0.0
+            indices[k] = r
+            data[k] = v
+            k += 1
+        indptr[j + 1] = k
+    return data[:k].copy(), indices[:k].copy(), indptr
+
+
+@njit(cache=True)
+def csc_upper(indptr, indices, data, n):
+    """The upper triangle (row ≤ column) of a CSC matrix with sorted rows."""
+    up = np.zeros(n + 1, dtype=np.int32)
+    ui = np.empty(indices.shape[0], dtype=np.int32)
+    ud = np.empty(indices.shape[0])
+    k = 0
+    for j in range(n):
+        for s in range(indptr[j], indptr[j + 1]):
+            if indices[s] > j:
+                break
+            ui[k] = indices[s]
+            ud[k] = data[s]
+            k += 1
+        up[j + 1] = k
+    return ud[:k].copy(), ui[:k].copy(), up

@@ -26,7 +26,7 @@ import numpy as np
 import qdldl
 import scipy.sparse as sp
 
-from .kernels import diagonal_positions
+from .kernels import csc_upper, diagonal_positions
 
 __all__ = ["NewtonState", "init", "step"]
 
@@ -68,10 +68,12 @@ class _Factor:
         self._solver = None
 
     def solve(self, A: sp.csc_matrix, b: np.ndarray) -> np.ndarray:
+        n = A.shape[0]
+        U = sp.csc_matrix(csc_upper(A.indptr, A.indices, A.data, n), shape=(n, n))
         if self._solver is None:
-            self._solver = qdldl.Solver(A)
+            self._solver = qdldl.Solver(U, upper=True)
         else:
-            self._solver.update(A)
+            self._solver.update(U, upper=True)
         return self._solver.solve(b)
 
 

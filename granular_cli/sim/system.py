@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from .kernels import csc_from_triplets
+from .kernels import csc_from_triplets, csc_merge, csc_slots, scatter_add
 from .layout import Layout
 from .space import PeriodicCell  # or fixture_space.FixtureSpace (same interface)
 
@@ -41,6 +41,7 @@ class System:
     pinned: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     _x_ref: np.ndarray | None = field(default=None, repr=False)
     _pin: np.ndarray | None = field(default=None, repr=False)
+    _pattern: tuple | None = field(default=None, repr=False)   # (rows, indices, indptr, slots) of the fixed triplets
 
     def refresh(self, x: np.ndarray) -> None:
         """Rebuild contact candidate lists at positions x (n_points, 2), once per increment."""
@@ -93,22 +94,43 @@ class System:
         H = None
         if order >= 2:
             t0 = time.perf_counter()
-            H = self._assemble([e.hess for e in evs if e.hess is not None])
+            H = self._assemble([(getattr(p, "fixed_pattern", False), e.hess)
+                                for p, e in zip(self.pieces, evs) if e.hess is not None])
             self.timings["solver"] += time.perf_counter() - t0
         return E, g, H
 
     def _assemble(self, trip) -> sp.csc_matrix:
-        """Triplets of every piece -> CSC with sorted rows, the whole diagonal present and the
-        pinned rows and columns unit (one compiled pass, ``kernels.csc_from_triplets``)."""
+        """(fixed, triplets) of every piece -> CSC with sorted rows, the whole diagonal present
+        and the pinned rows and columns unit.  The triplets of a piece with a ``fixed_pattern``
+        (the elements: their connectivity never changes) are scattered onto a pattern built at
+        the first assembly; the rest (contacts, changing every evaluation) are summed into
+        their own CSC and merged in (compiled: ``kernels``)."""
         n = self.layout.n_dof
         if self._pin is None or len(self._pin) != n or not np.array_equal(np.flatnonzero(self._pin), self.pinned):
             self._pin = np.zeros(n, dtype=bool)
             self._pin[self.pinned] = True
-        rows = np.concatenate([t[0] for t in trip]) if trip else np.zeros(0, dtype=np.int64)
-        cols = np.concatenate([t[1] for t in trip]) if trip else np.zeros(0, dtype=np.int64)
-        vals = np.concatenate([t[2] for t in trip]) if trip else np.zeros(0)
-        data, indices, indptr = csc_from_triplets(rows.astype(np.int64, copy=False), cols.astype(np.int64, copy=False),
-                                                  vals.astype(float, copy=False), n, self._pin)
+        no_pin = np.zeros(n, dtype=bool)
+        fixed = [t for f, t in trip if f]
+        dynamic = [t for f, t in trip if not f] + fixed[1:]
+
+        def stack(ts):
+            if not ts:
+                return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0)
+            return (np.concatenate([t[0] for t in ts]).astype(np.int64, copy=False),
+                    np.concatenate([t[1] for t in ts]).astype(np.int64, copy=False),
+                    np.concatenate([t[2] for t in ts]).astype(float, copy=False))
+
+        dd, di, dp = csc_from_triplets(*stack(dynamic), n, no_pin)
+        if fixed:
+            rows, cols, vals = fixed[0]
+            pat = self._pattern
+            if pat is None or pat[0] is not rows:
+                _, fi, fp = csc_from_triplets(rows, cols, np.zeros(len(rows)), n, no_pin)
+                pat = self._pattern = (rows, fi, fp, csc_slots(fp, fi, rows, cols))
+            _, fi, fp, slots = pat
+            data, indices, indptr = csc_merge(fp, fi, scatter_add(len(fi), slots, vals), dp, di, dd, n, self._pin)
+        else:
+            data, indices, indptr = csc_merge(dp, di, dd, dp[:1].repeat(n + 1), di[:0], dd[:0], n, self._pin)
         H = sp.csc_matrix((data, indices, indptr), shape=(n, n))
         H.has_sorted_indices = True
         return H
