@@ -393,3 +393,42 @@ def csc_upper(indptr, indices, data, n):
             k += 1
         up[j + 1] = k
     return ud[:k].copy(), ui[:k].copy(), up
+
+
+@njit(cache=True)
+def wall_loop(x, points, reach, k, width, W, top, n_dof, order):
+    """walls.Walls.evaluate, one point at a time: energy, gradient (n_dof,), the diagonal
+    Hessian entries (dofs, values) and Σ e'(g) over the plate (the top wall).  Gaps of point
+    p (minus its reach r): p_x − r, W − p_x − r, p_y − r, top − p_y − r; inward normals +x,
+    −x, +y, −y."""
+    m = points.shape[0]
+    grad = np.zeros(n_dof)
+    hr = np.empty(4 * m if order >= 2 else 0, dtype=np.int64)
+    hv = np.empty(4 * m if order >= 2 else 0)
+    nh = 0
+    energy = 0.0
+    plate = 0.0
+    for c in range(m):
+        px, py = x[points[c], 0], x[points[c], 1]
+        for w in range(4):
+            if w == 0:
+                g, axis, sgn = px - reach[c], 0, 1.0
+            elif w == 1:
+                g, axis, sgn = W - px - reach[c], 0, -1.0
+            elif w == 2:
+                g, axis, sgn = py - reach[c], 1, 1.0
+            else:
+                g, axis, sgn = top - py - reach[c], 1, -1.0
+            if g >= 0.0:
+                continue
+            e, de, d2e = _smooth_penalty(g, k[c], width)
+            energy += e
+            dof = 2 * points[c] + axis
+            grad[dof] += sgn * de
+            if w == 3:
+                plate += de
+            if order >= 2:
+                hr[nh] = dof
+                hv[nh] = d2e
+                nh += 1
+    return energy, grad, hr[:nh].copy(), hv[:nh].copy(), plate

@@ -22,6 +22,7 @@ from .contact_laws import smooth_penalty
 from .evaluation import Evaluation
 from .friction import FrictionalContacts
 from .fixture_space import FixtureSpace
+from .kernels import wall_loop
 from .layout import Layout
 
 __all__ = ["Walls", "WALLS"]
@@ -78,6 +79,15 @@ class Walls:
         return FrictionalContacts.concat(sets)
 
     def evaluate(self, x: np.ndarray, F_bar: np.ndarray, order: int = 2) -> Evaluation:
+        """Compiled (``kernels.wall_loop``); ``reference_evaluate`` is the numpy form."""
+        E, grad, r, v, plate = wall_loop(np.ascontiguousarray(x, dtype=float), self.points, self.reach, self.k,
+                                         float(self.width), float(self.space.width), float(self.space.plate(F_bar)),
+                                         2 * len(x), order)
+        dW_dF = np.zeros((2, 2))
+        dW_dF[1, 1] = self.space.height * plate                # ∂g_top/∂F̄₂₂ = H0
+        return Evaluation(E, grad, (r, r, v) if order >= 2 and len(r) else None, dW_dF)
+
+    def reference_evaluate(self, x: np.ndarray, F_bar: np.ndarray, order: int = 2) -> Evaluation:
         n_dof = 2 * len(x)
         g = self.gaps(x, F_bar)
         e, de, d2e = smooth_penalty(g.ravel(), np.tile(self.k, 4), self.width)

@@ -124,6 +124,32 @@ def test_walls_derivatives_and_plate_stress_match_finite_differences():
     assert ev.dW_dF[1, 1] == pytest.approx(-sc.a2[1] * walls.plate_force(x, F), rel=1e-12)
 
 
+@pytest.mark.parametrize("seed", range(5))
+def test_compiled_walls_are_the_numpy_form(seed):
+    """kernels.wall_loop against Walls.reference_evaluate on pressed random states: the same
+    sums in another order, so equal to rounding (1e-12 relative)."""
+    sc = _block_scene(w=8.0, h=10.0, W0=20.0, strain=-0.05)
+    system, x = build_system(sc)
+    walls = next(p for p in system.pieces if isinstance(p, Walls))
+    rng = np.random.default_rng(seed)
+    x = x @ np.diag([1.0, 0.97]).T + 0.02 * rng.standard_normal(x.shape)
+    x[:, 0] += rng.uniform(-6.1, 6.1)                                       # into one side wall or the other
+    F = applied_gradient(90.0, -0.05)
+    for order in (1, 2):
+        a, b = walls.evaluate(x, F, order), walls.reference_evaluate(x, F, order)
+        assert a.energy > 0 and a.energy == pytest.approx(b.energy, rel=1e-12)
+        np.testing.assert_allclose(a.grad, b.grad, rtol=0, atol=1e-12 * np.abs(b.grad).max())
+        np.testing.assert_allclose(a.dW_dF, b.dW_dF, rtol=1e-12, atol=0)
+        if order == 2:
+            kb = {}
+            for r, v in zip(b.hess[0].tolist(), b.hess[2].tolist()):
+                kb[r] = kb.get(r, 0.0) + v
+            ka2 = {}
+            for r, v in zip(a.hess[0].tolist(), a.hess[2].tolist()):
+                ka2[r] = ka2.get(r, 0.0) + v
+            assert ka2.keys() == kb.keys() and all(ka2[r] == pytest.approx(kb[r], rel=1e-12) for r in kb)
+
+
 def _block_scene(w, h, W0, strain, d_strain=0.01, rings=6):
     """A w × h block of DM60 on the floor of a W0 × h cavity (not touching the side walls)."""
     x0 = 0.5 * (W0 - w)
