@@ -51,7 +51,9 @@ def segment_area(radius, height):
     """Area of a circular segment of ``height`` (0 ≤ h ≤ 2ρ), mm²: ρ² acos(1 − h/ρ) − (ρ − h)√(2ρh − h²)."""
     radius, height = np.asarray(radius, float), np.asarray(height, float)
     d = radius - height
-    return radius**2 * np.arccos(np.clip(d / radius, -1, 1)) - d * np.sqrt(np.maximum(radius**2 - d**2, 0))
+    # ρ² − d² as h (2ρ − h): exact at h = 2ρ, where ρ² − d² cancels to an ulp whose square root
+    # (≈ 1e-7) spoilt a full disc's area at the 1e-9 level
+    return radius**2 * np.arccos(np.clip(d / radius, -1, 1)) - d * np.sqrt(np.maximum(height * (2 * radius - height), 0))
 
 
 def _column_primitive(x, r):
