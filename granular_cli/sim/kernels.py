@@ -432,3 +432,44 @@ def wall_loop(x, points, reach, k, width, W, top, n_dof, order):
                 hv[nh] = d2e
                 nh += 1
     return energy, grad, hr[:nh].copy(), hv[:nh].copy(), plate
+
+
+@njit(cache=True)
+def csc_embed(sp_, si, ap, ai, ad, n):
+    """The values of CSC matrix (ap, ai, ad) on the pattern (sp_, si) ⊇ its own (both with
+    sorted rows): (data on the pattern, True), or (…, False) when an entry is missing."""
+    out = np.zeros(si.shape[0])
+    for j in range(n):
+        s = sp_[j]
+        s_end = sp_[j + 1]
+        for a in range(ap[j], ap[j + 1]):
+            while s < s_end and si[s] < ai[a]:
+                s += 1
+            if s == s_end or si[s] != ai[a]:
+                return out, False
+            out[s] = ad[a]
+    return out, True
+
+
+@njit(cache=True)
+def csc_union(ap, ai, bp, bi, n):
+    """The union of two CSC patterns with sorted rows: (indptr, indices)."""
+    up = np.zeros(n + 1, dtype=np.int32)
+    ui = np.empty(ai.shape[0] + bi.shape[0], dtype=np.int32)
+    k = 0
+    for j in range(n):
+        a, a_end, b, b_end = ap[j], ap[j + 1], bp[j], bp[j + 1]
+        while a < a_end or b < b_end:
+            if b >= b_end or (a < a_end and ai[a] < bi[b]):
+                ui[k] = ai[a]
+                a += 1
+            elif a >= a_end or bi[b] < ai[a]:
+                ui[k] = bi[b]
+                b += 1
+            else:
+                ui[k] = ai[a]
+                a += 1
+                b += 1
+            k += 1
+        up[j + 1] = k
+    return up, ui[:k].copy()

@@ -26,7 +26,7 @@ import numpy as np
 import qdldl
 import scipy.sparse as sp
 
-from .kernels import csc_upper, diagonal_positions
+from .kernels import csc_embed, csc_union, csc_upper, diagonal_positions
 
 __all__ = ["NewtonState", "init", "step"]
 
@@ -49,6 +49,7 @@ class NewtonState:
     failed: bool = False      # no descent step could be found
     hess: sp.csc_matrix | None = field(default=None, repr=False)   # Hessian at x, if already known
     full: bool = True         # the last step was a full one (α = 1): the next full step is likely accepted
+    factor: "Factor | None" = field(default=None, repr=False)   # kept across iterations (its pattern)
 
 
 def init(x: np.ndarray, energy_fn, free: np.ndarray) -> NewtonState:
@@ -57,23 +58,33 @@ def init(x: np.ndarray, energy_fn, free: np.ndarray) -> NewtonState:
     return NewtonState(x=x, energy=E, grad=g, free=free)
 
 
-class _Factor:
-    """LDLᵀ of the damped matrices of one iteration (qdldl: AMD ordering, no pivoting —
-    the damped Hessians here have a positive diagonal; a zero pivot raises RuntimeError
-    and the caller damps more).  They share one pattern (only the diagonal changes with
-    μ), so the ordering and the symbolic factorisation are done once and each further μ
-    costs only the numeric one — about 4× faster than SuperLU's LU on these meshes."""
+class Factor:
+    """LDLᵀ of the damped Hessians (qdldl: AMD ordering, no pivoting — the damped matrices
+    here have a positive diagonal; a zero pivot raises RuntimeError and the caller damps
+    more), about 4× faster than SuperLU's LU on these meshes.  The ordering and symbolic
+    factorisation are the costly part and depend only on the pattern, which changes with
+    the contacts: the factor keeps a growing pattern — the union of those it has seen — and
+    puts each new matrix on it with explicit zeros, so the symbolic work is redone only when
+    a contact outside it appears (a few times per increment), and every other factorisation
+    is numeric only.  One per Newton solve (``NewtonState.factor``)."""
 
     def __init__(self):
         self._solver = None
+        self._pattern = None            # (indptr, indices) of the upper triangle
 
     def solve(self, A: sp.csc_matrix, b: np.ndarray) -> np.ndarray:
         n = A.shape[0]
-        U = sp.csc_matrix(csc_upper(A.indptr, A.indices, A.data, n), shape=(n, n))
-        if self._solver is None:
-            self._solver = qdldl.Solver(U, upper=True)
-        else:
-            self._solver.update(U, upper=True)
+        ad, ai, ap = csc_upper(A.indptr, A.indices, A.data, n)
+        if self._solver is not None:
+            pp, pi = self._pattern
+            data, fits = csc_embed(pp, pi, ap, ai, ad, n)
+            if fits:
+                self._solver.update(sp.csc_matrix((data, pi, pp), shape=(n, n)), upper=True)
+                return self._solver.solve(b)
+            ap, ai = csc_union(pp, pi, ap, ai, n)               # grow the pattern: symbolic work again
+            ad, _ = csc_embed(ap, ai, *csc_upper(A.indptr, A.indices, A.data, n)[::-1], n)
+        self._pattern = (ap, ai)
+        self._solver = qdldl.Solver(sp.csc_matrix((ad, ai, ap), shape=(n, n)), upper=True)
         return self._solver.solve(b)
 
 
@@ -94,7 +105,7 @@ def step(state: NewtonState, energy_fn, max_step: float = np.inf, n_moving: int 
     D = np.maximum(diag, _FLOOR * floor)
     mu = state.mu
     damped = H.copy()
-    factor = _Factor()
+    factor = state.factor if state.factor is not None else Factor()
     while mu <= _MU_MAX:
         damped.data[dpos] = h0 + mu * D
         try:
@@ -119,11 +130,12 @@ def step(state: NewtonState, energy_fn, max_step: float = np.inf, n_moving: int 
                 xt, Et, gt, Ht, alpha, step_norm = trial
                 new_mu = max(mu / (10.0 * alpha), _MU_MIN) if alpha >= 1.0 else mu
                 return replace(state, x=xt, energy=Et, grad=np.where(free, gt, 0.0), mu=new_mu,
-                               iterations=state.iterations + 1, step_norm=step_norm, hess=Ht, full=alpha >= 1.0)
+                               iterations=state.iterations + 1, step_norm=step_norm, hess=Ht, full=alpha >= 1.0,
+                               factor=factor)
         # no acceptable step (negative curvature: a node pressed on a convex
         # hard disc, a buckling mode): damp hard at once rather than a decade at a time
         mu = max(mu * 10.0, _MU_JUMP)
-    return replace(state, failed=True, iterations=state.iterations + 1, hess=H)
+    return replace(state, failed=True, iterations=state.iterations + 1, hess=H, factor=factor)
 
 
 def _line_search(state: NewtonState, d: np.ndarray, energy_fn, extend: bool, max_alpha: float = np.inf,
