@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .contact_laws import smooth_penalty
-from .evaluation import Evaluation, block_triplets, point_dofs
+from .evaluation import Evaluation
 from .friction import FrictionalContacts, perp
 from .kernels import pair_loop
 from .layout import Layout

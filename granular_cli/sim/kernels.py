@@ -71,16 +71,14 @@ def element_loop(x, tri, dN, area, coef, expo, U0, D1, l3, order, l_tol, l_maxit
                 break
         l3[e] = l
         # U and its derivatives in (a, j, l)
-        xs = (aa, jj, l)
         ll = np.log(l)
         U = -U0
-        ga = gj = gl = 0.0
+        ga = gj = 0.0
         for k in range(nk):
             mono[k] = coef[k] * np.exp(expo[k, 0] * la + expo[k, 1] * lj + expo[k, 2] * ll)
             U += mono[k]
             ga += expo[k, 0] * mono[k] / aa
             gj += expo[k, 1] * mono[k] / jj
-            gl += expo[k, 2] * mono[k] / l
         s = jj * l - 1.0
         U += s * s / D1
         gj += k2 * s * l

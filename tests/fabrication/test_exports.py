@@ -12,7 +12,7 @@ from granular_cli.fabrication import make_specimen, print_set, segments_for, to_
 from granular_cli.fabrication.dxf import drawing_text, dxf_text, entity_counts, to_dxf
 from granular_cli.fabrication.shapes import part_polygon
 from granular_cli.fabrication.stl import assembled_instances, assembled_mesh, layout_plates, plate_mesh, prism
-from granular_cli.fabrication.tessellation import outline_polygon, polygon_area
+from granular_cli.fabrication.tessellation import polygon_area
 from granular_cli.geometry.design import make_design
 
 

@@ -10,10 +10,10 @@ from hypothesis import strategies as st
 from granular_cli.documents import Specimen
 from granular_cli.errors import DesignError, InputError
 from granular_cli.fabrication import (
-    cells_for_size, classify, disc_box_area, loading_frame, make_specimen, piece_outline, segment_area,
+    classify, disc_box_area, loading_frame, make_specimen, piece_outline, segment_area,
 )
 from granular_cli.fabrication.tessellation import outline_polygon, polygon_area
-from granular_cli.fabrication.trimming import FULL, HALF, POLYGON, SEGMENT
+from granular_cli.fabrication.trimming import FULL, HALF, POLYGON
 from granular_cli.geometry.design import make_design
 
 
@@ -176,7 +176,6 @@ def test_corner_piece_is_polygon():
 @given(st.floats(-7, 7), st.floats(0.5, 8))
 def test_segment_area_closed_form(offset, r):
     """Disc cut by the left wall: exact integral = segment formula = shapely."""
-    import shapely
     from shapely.geometry import Point, box
 
     cx = offset

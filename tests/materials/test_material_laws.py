@@ -14,7 +14,6 @@ from hypothesis.extra.numpy import arrays
 
 from granular_cli.errors import InputError
 from granular_cli.materials import (
-    LinearElastic,
     MooneyRivlin,
     NeoHookean,
     cauchy,
