@@ -60,8 +60,8 @@ def init(x: np.ndarray, energy_fn, free: np.ndarray) -> NewtonState:
 
 class Factor:
     """LDLᵀ of the damped Hessians (qdldl: AMD ordering, no pivoting — the damped matrices
-    here have a positive diagonal; a zero pivot raises RuntimeError and the caller damps
-    more), about 4× faster than SuperLU's LU on these meshes.  The ordering and symbolic
+    here have a positive diagonal; a zero or tiny pivot — found by the factor or by the
+    residual check — raises RuntimeError and the caller damps more), about 4× faster than SuperLU's LU on these meshes.  The ordering and symbolic
     factorisation are the costly part and depend only on the pattern, which changes with
     the contacts: the factor keeps a growing pattern — the union of those it has seen — and
     puts each new matrix on it with explicit zeros, so the symbolic work is redone only when
@@ -80,12 +80,23 @@ class Factor:
             data, fits = csc_embed(pp, pi, ap, ai, ad, n)
             if fits:
                 self._solver.update(sp.csc_matrix((data, pi, pp), shape=(n, n)), upper=True)
-                return self._solver.solve(b)
+                return self._checked(A, b, self._solver.solve(b))
             ap, ai = csc_union(pp, pi, ap, ai, n)               # grow the pattern: symbolic work again
             ad, _ = csc_embed(ap, ai, *csc_upper(A.indptr, A.indices, A.data, n)[::-1], n)
-        self._pattern = (ap, ai)
-        self._solver = qdldl.Solver(sp.csc_matrix((ad, ai, ap), shape=(n, n)), upper=True)
-        return self._solver.solve(b)
+        self._solver = self._pattern = None                    # until the new factor exists
+        solver = qdldl.Solver(sp.csc_matrix((ad, ai, ap), shape=(n, n)), upper=True)
+        self._solver, self._pattern = solver, (ap, ai)
+        return self._checked(A, b, solver.solve(b))
+
+    def _checked(self, A: sp.csc_matrix, b: np.ndarray, d: np.ndarray) -> np.ndarray:
+        """d, or RuntimeError when A d = b does not hold to 1e-8 of |b| (one sparse product):
+        qdldl's numeric refactor does not report a zero pivot, and without pivoting a tiny
+        one can spoil the solve — the caller then damps more, as for a failed factor."""
+        r = A @ d - b
+        if not np.all(np.isfinite(d)) or np.linalg.norm(r) > 1e-8 * max(np.linalg.norm(b), 1e-300):
+            self._solver = self._pattern = None                # refactor from scratch next time
+            raise RuntimeError("LDLᵀ solve inaccurate (zero or tiny pivot)")
+        return d
 
 
 def step(state: NewtonState, energy_fn, max_step: float = np.inf, n_moving: int | None = None) -> NewtonState:
@@ -94,7 +105,8 @@ def step(state: NewtonState, energy_fn, max_step: float = np.inf, n_moving: int 
     then starts from it without evaluating the same point again.  No point moves more than ``max_step`` (mm)
     in one iteration: a contact penalty only sees bodies that overlap, so a longer jump
     could carry a rigid disc clean through a soft one.  ``n_moving``: the leading dofs that
-    are positions (default all); the rest (a disc's turn) are not limited."""
+    are limited (default all — the simulator limits a disc's turn, arc r·φ, like a
+    translation: an unlimited turn in slip flips sign every iteration)."""
     x, free = state.x, state.free
     H = state.hess if state.hess is not None else energy_fn(x, 2)[2]
     g = np.where(free, state.grad, 0.0)

@@ -111,3 +111,32 @@ def test_compiled_element_loop_reports_an_inverted_element():
         el.reference_evaluate(y, F, 1)
     with pytest.raises(FloatingPointError, match="element inverted"):
         el.evaluate(y, F, 1)
+
+
+def test_ldlt_factor_survives_a_failed_rebuild_and_rejects_a_silent_bad_update():
+    """minimiser.Factor (qdldl with a kept pattern): a matrix outside the pattern with a zero
+    pivot raises, and the next solve is right; a numeric refactor with a zero pivot (which
+    qdldl does not report) is caught by the residual check."""
+    from granular_cli.sim.minimiser import Factor
+
+    def csc(rows):               # the whole diagonal stored, zeros included, as System assembles it
+        dense = np.array(rows, dtype=float)
+        n = len(dense)
+        A = sp.csc_matrix(((dense != 0) | np.eye(n, dtype=bool)).astype(float))
+        A.sort_indices()
+        A.data = dense[A.indices, np.repeat(np.arange(n), np.diff(A.indptr))]
+        return A
+
+    b = np.array([1.0, 1.0, 1.0])
+    f = Factor()
+    f.solve(csc([[4, 0, 0], [0, 4, 1], [0, 1, 4]]), b)
+    with pytest.raises(RuntimeError):
+        f.solve(csc([[0, 1, 0], [1, 4, 1], [0, 1, 4]]), b)      # new entry (0, 1), zero pivot
+    A3 = csc([[4, 1, 0], [1, 4, 1], [0, 1, 4]])
+    np.testing.assert_allclose(f.solve(A3, b), np.linalg.solve(A3.toarray(), b), rtol=1e-12)
+    g = Factor()
+    g.solve(csc([[2, 1], [1, 3]]), b[:2])
+    with pytest.raises(RuntimeError):
+        g.solve(csc([[0, 1], [1, 3]]), b[:2])                    # same pattern: numeric refactor only
+    A5 = csc([[2, 1], [1, 5]])
+    np.testing.assert_allclose(g.solve(A5, b[:2]), np.linalg.solve(A5.toarray(), b[:2]), rtol=1e-12)
