@@ -83,5 +83,5 @@ class SoftElasticity:
         return Evaluation(energy, grad, hess, np.zeros((2, 2)))
 
     def thickness_stretch(self) -> np.ndarray | None:
-        """(m,) λ3 of the last evaluation (plane stress)."""
-        return self._l3
+        """(m,) λ3 of the last evaluation (plane stress): a copy — the loop overwrites its own."""
+        return None if self._l3 is None else self._l3.copy()
