@@ -60,8 +60,9 @@ class SoftElasticity:
         if self._l3 is None:
             self._l3 = np.ones(len(self.tri))
         c, E = self.material._table
+        U0 = 3.0 * (self.material.C10 + self.material.C01)               # U's monomials at F = I
         energy, grad, K, jmin = element_loop(np.ascontiguousarray(x, dtype=float), self.tri, self.dN, self.area, c, E,
-                                             3.0 * (self.material.C10 + self.material.C01), self.material.D1, self._l3, order, _L3_TOL, _L3_MAXIT, self.n_dof)
+                                             U0, self.material.D1, self._l3, order, _L3_TOL, _L3_MAXIT, self.n_dof)
         if jmin <= 0.0:
             raise FloatingPointError(f"element inverted: det F = {jmin:.3g} ≤ 0")
         hess = (self._rows, self._cols, K.reshape(-1)) if order >= 2 else None

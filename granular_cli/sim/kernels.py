@@ -244,10 +244,9 @@ def nearest_boundary_point(x, rows_p, shift, bn, rows_j):
 
 
 @njit(cache=True)
-def csc_from_triplets(rows, cols, vals, n, pinned):
+def csc_from_triplets(rows, cols, vals, n):
     """Sum duplicate (row, col, val) triplets into CSC arrays (data, indices, indptr) of an
-    n × n matrix with sorted row indices and every diagonal entry present; rows and columns
-    of ``pinned`` dofs (bool (n,)) are zeroed and their diagonal set to 1."""
+    n × n matrix with sorted row indices and every diagonal entry present."""
     nt = rows.shape[0]
     count = np.zeros(n + 1, dtype=np.int64)
     for t in range(nt):
@@ -294,28 +293,8 @@ def csc_from_triplets(rows, cols, vals, n, pinned):
                 b -= 1
             indices[b + 1] = ri
             data[b + 1] = di
-        for a in range(col_start, nnz):
-            if pinned[j] or pinned[indices[a]]:
-                data[a] = 1.0 if indices[a] == j else 0.0
         indptr[j + 1] = nnz
     return data[:nnz].copy(), indices[:nnz].copy(), indptr
-
-
-@njit(cache=True)
-def diagonal_positions(indptr, indices, n):
-    """(n,) position in ``data`` of each diagonal entry of a CSC matrix with sorted row
-    indices and a full diagonal."""
-    pos = np.empty(n, dtype=np.int64)
-    for j in range(n):
-        lo, hi = indptr[j], indptr[j + 1]
-        while lo < hi:
-            mid = (lo + hi) // 2
-            if indices[mid] < j:
-                lo = mid + 1
-            else:
-                hi = mid
-        pos[j] = lo
-    return pos
 
 
 @njit(cache=True)

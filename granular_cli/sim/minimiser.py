@@ -26,7 +26,7 @@ import numpy as np
 import qdldl
 import scipy.sparse as sp
 
-from .kernels import csc_embed, csc_union, csc_upper, diagonal_positions
+from .kernels import csc_embed, csc_slots, csc_union, csc_upper
 
 __all__ = ["NewtonState", "init", "step"]
 
@@ -75,17 +75,18 @@ class Factor:
     def solve(self, A: sp.csc_matrix, b: np.ndarray) -> np.ndarray:
         n = A.shape[0]
         ad, ai, ap = csc_upper(A.indptr, A.indices, A.data, n)
+        pp, pi = ap, ai                                         # the pattern to factor on
         if self._solver is not None:
             pp, pi = self._pattern
             data, fits = csc_embed(pp, pi, ap, ai, ad, n)
             if fits:
                 self._solver.update(sp.csc_matrix((data, pi, pp), shape=(n, n)), upper=True)
                 return self._checked(A, b, self._solver.solve(b))
-            ap, ai = csc_union(pp, pi, ap, ai, n)               # grow the pattern: symbolic work again
-            ad, _ = csc_embed(ap, ai, *csc_upper(A.indptr, A.indices, A.data, n)[::-1], n)
+            pp, pi = csc_union(pp, pi, ap, ai, n)               # grow the pattern: symbolic work again
+            ad, _ = csc_embed(pp, pi, ap, ai, ad, n)
         self._solver = self._pattern = None                    # until the new factor exists
-        solver = qdldl.Solver(sp.csc_matrix((ad, ai, ap), shape=(n, n)), upper=True)
-        self._solver, self._pattern = solver, (ap, ai)
+        solver = qdldl.Solver(sp.csc_matrix((ad, pi, pp), shape=(n, n)), upper=True)
+        self._solver, self._pattern = solver, (pp, pi)
         return self._checked(A, b, solver.solve(b))
 
     def _checked(self, A: sp.csc_matrix, b: np.ndarray, d: np.ndarray) -> np.ndarray:
@@ -99,18 +100,18 @@ class Factor:
         return d
 
 
-def step(state: NewtonState, energy_fn, max_step: float = np.inf, n_moving: int | None = None) -> NewtonState:
+def step(state: NewtonState, energy_fn, max_step: float = np.inf) -> NewtonState:
     """One damped Newton iteration.  After a full step the next full step's trial point is
     evaluated with its Hessian (order 2): it is usually accepted, and the next iteration
     then starts from it without evaluating the same point again.  No point moves more than ``max_step`` (mm)
     in one iteration: a contact penalty only sees bodies that overlap, so a longer jump
-    could carry a rigid disc clean through a soft one.  ``n_moving``: the leading dofs that
-    are limited (default all — the simulator limits a disc's turn, arc r·φ, like a
-    translation: an unlimited turn in slip flips sign every iteration)."""
+    could carry a rigid disc clean through a soft one.  A disc's turn (its point's x = r·φ)
+    is limited like a translation: an unlimited turn in slip flips sign every iteration."""
     x, free = state.x, state.free
     H = state.hess if state.hess is not None else energy_fn(x, 2)[2]
     g = np.where(free, state.grad, 0.0)
-    dpos = diagonal_positions(H.indptr, H.indices, H.shape[0])    # H: sorted rows, full diagonal
+    diag_ij = np.arange(H.shape[0])
+    dpos = csc_slots(H.indptr, H.indices, diag_ij, diag_ij)          # H: sorted rows, full diagonal
     h0 = H.data[dpos]
     diag = np.abs(h0)
     floor = max(float(diag[free].mean()), 1e-30)
@@ -122,17 +123,16 @@ def step(state: NewtonState, energy_fn, max_step: float = np.inf, n_moving: int 
         damped.data[dpos] = h0 + mu * D
         try:
             d = factor.solve(damped, -g)
-        except RuntimeError:                                # a zero pivot: damp more
+        except RuntimeError:                                # a zero or tiny pivot: damp more
             d = None
-        if d is not None and np.all(np.isfinite(d)):
+        if d is not None:                                   # finite: Factor checked its residual
             d = np.where(free, d, 0.0)
             slope = d @ g
             # d·g > 0: H + μD is indefinite and d leans on a direction of negative
             # curvature, uphill; −d goes down it, and the extension follows it out of
             # the saddle in a few doublings (instead of many damped steps)
             d = d if slope < 0 else -d
-            dm = d[:n_moving]
-            longest = float(np.max(np.hypot(dm[0::2], dm[1::2])))   # the farthest a point moves
+            longest = float(np.max(np.hypot(d[0::2], d[1::2])))   # the farthest a point moves
             # too long: damp (μD limits the soft dofs — a rattler, a slipping disc's spin —
             # far more than the stiff ones) rather than shrink the whole step
             trial = None if longest > max_step else _line_search(

@@ -19,6 +19,7 @@ from __future__ import annotations
 import time
 from collections import defaultdict
 from dataclasses import dataclass, field
+
 import numpy as np
 import scipy.sparse as sp
 
@@ -109,7 +110,6 @@ class System:
         if self._pin is None or len(self._pin) != n or not np.array_equal(np.flatnonzero(self._pin), self.pinned):
             self._pin = np.zeros(n, dtype=bool)
             self._pin[self.pinned] = True
-        no_pin = np.zeros(n, dtype=bool)
         fixed = [t for f, t in trip if f]
         dynamic = [t for f, t in trip if not f] + fixed[1:]
 
@@ -120,12 +120,12 @@ class System:
                     np.concatenate([t[1] for t in ts]).astype(np.int64, copy=False),
                     np.concatenate([t[2] for t in ts]).astype(float, copy=False))
 
-        dd, di, dp = csc_from_triplets(*stack(dynamic), n, no_pin)
+        dd, di, dp = csc_from_triplets(*stack(dynamic), n)
         if fixed:
             rows, cols, vals = fixed[0]
             pat = self._pattern
             if pat is None or pat[0] is not rows:
-                _, fi, fp = csc_from_triplets(rows, cols, np.zeros(len(rows)), n, no_pin)
+                _, fi, fp = csc_from_triplets(rows, cols, np.zeros(len(rows)), n)
                 pat = self._pattern = (rows, fi, fp, csc_slots(fp, fi, rows, cols))
             _, fi, fp, slots = pat
             data, indices, indptr = csc_merge(fp, fi, scatter_add(len(fi), slots, vals), dp, di, dd, n, self._pin)
@@ -138,4 +138,3 @@ class System:
     def dW_dF(self, x: np.ndarray) -> np.ndarray:
         """∂W/∂F̄ (2, 2) at fixed positions (N·mm/mm): the virial of the cross-cell forces."""
         return np.sum([e.dW_dF for e in self.evaluate(x, order=1)], axis=0)
-
