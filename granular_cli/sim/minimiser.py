@@ -34,6 +34,7 @@ _ARMIJO = 1e-4
 _MU_MIN = 1e-10
 _MU_MAX = 1e6
 _MU_JUMP = 1e-4
+_MAX_BOOSTS = 8     # rounds of damping the local points alone before μ is raised for all
 _FLOOR = 1e-3      # damping weight of a dof without stiffness, in units of the mean diagonal
 
 
@@ -50,12 +51,16 @@ class NewtonState:
     hess: sp.csc_matrix | None = field(default=None, repr=False)   # Hessian at x, if already known
     full: bool = True         # the last step was a full one (α = 1): the next full step is likely accepted
     factor: "Factor | None" = field(default=None, repr=False)   # kept across iterations (its pattern)
+    local: np.ndarray | None = field(default=None, repr=False)  # (n,) bool: dofs damped alone when too long
 
 
-def init(x: np.ndarray, energy_fn, free: np.ndarray) -> NewtonState:
+def init(x: np.ndarray, energy_fn, free: np.ndarray, local: np.ndarray | None = None) -> NewtonState:
+    """``local`` (n,) bool: dofs (whole points, x and y) whose over-long step is damped on
+    its own instead of raising μ for all — a hard disc's turn: in slip its friction has no
+    curvature, so its Newton turn is unbounded, and the turn moves no contact geometry."""
     E, g, _ = energy_fn(x, 1)
     g = np.where(free, g, 0.0)
-    return NewtonState(x=x, energy=E, grad=g, free=free)
+    return NewtonState(x=x, energy=E, grad=g, free=free, local=local)
 
 
 class Factor:
@@ -106,7 +111,8 @@ def step(state: NewtonState, energy_fn, max_step: float = np.inf) -> NewtonState
     then starts from it without evaluating the same point again.  No point moves more than ``max_step`` (mm)
     in one iteration: a contact penalty only sees bodies that overlap, so a longer jump
     could carry a rigid disc clean through a soft one.  A disc's turn (its point's x = r·φ)
-    is limited like a translation: an unlimited turn in slip flips sign every iteration."""
+    is limited like a translation — an unlimited turn in slip flips sign every iteration —
+    but on its own (``init``'s ``local``): its step is cut, not the whole step damped."""
     x, free = state.x, state.free
     H = state.hess if state.hess is not None else energy_fn(x, 2)[2]
     g = np.where(free, state.grad, 0.0)
@@ -119,8 +125,11 @@ def step(state: NewtonState, energy_fn, max_step: float = np.inf) -> NewtonState
     mu = state.mu
     damped = H.copy()
     factor = state.factor if state.factor is not None else Factor()
+    boost = np.ones_like(h0)          # extra damping of the local points, this iteration
+    local = np.zeros(len(h0) // 2, dtype=bool) if state.local is None else state.local[0::2]
+    boosts = 0
     while mu <= _MU_MAX:
-        damped.data[dpos] = h0 + mu * D
+        damped.data[dpos] = h0 + mu * D * boost
         try:
             d = factor.solve(damped, -g)
         except RuntimeError:                                # a zero or tiny pivot: damp more
@@ -132,9 +141,24 @@ def step(state: NewtonState, energy_fn, max_step: float = np.inf) -> NewtonState
             # curvature, uphill; −d goes down it, and the extension follows it out of
             # the saddle in a few doublings (instead of many damped steps)
             d = d if slope < 0 else -d
-            longest = float(np.max(np.hypot(d[0::2], d[1::2])))   # the farthest a point moves
-            # too long: damp (μD limits the soft dofs — a rattler, a slipping disc's spin —
-            # far more than the stiff ones) rather than shrink the whole step
+            move = np.hypot(d[0::2], d[1::2])                  # how far each point moves
+            longest = float(move.max())
+            far_pts = (move > max_step) & local
+            if far_pts.any():
+                # a local point (a slipping disc's turn) too long: cut its step to max_step
+                # alone — raising μ for all would hold every other dof back for as long as
+                # it slips (200-iteration stalls); if the cut step no longer descends, damp
+                # those points alone (a numeric refactor: the pattern is unchanged)
+                scale = np.where(far_pts, max_step / np.maximum(move, 1e-300), 1.0)
+                cut = d * np.repeat(scale, 2)
+                if cut @ g < 0:
+                    d, move, far_pts = cut, move * scale, np.zeros_like(far_pts)
+                    longest = float(move.max())
+            if far_pts.any() and boosts < _MAX_BOOSTS:
+                boosts += 1
+                far = np.repeat(far_pts, 2)
+                boost[far] *= np.repeat(np.maximum(2.0 * move / max_step, 2.0), 2)[far]
+                continue
             trial = None if longest > max_step else _line_search(
                 state, d, energy_fn, extend=mu > _MU_MIN or slope > 0, max_alpha=max_step / max(longest, 1e-300),
                 hessian_first=state.full)

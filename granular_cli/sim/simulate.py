@@ -178,7 +178,9 @@ def build_system(scene: Scene) -> tuple[System, np.ndarray]:
 def _solve_increment(system: System, x: np.ndarray, tol: float, max_it: int, free: np.ndarray):
     fn = system.energy
     t0, before = time.perf_counter(), sum(system.timings.values())
-    state = minimiser.init(x.ravel(), fn, free)
+    local = np.zeros(system.layout.n_points, dtype=bool)
+    local[system.layout.n_geometric:] = True              # the hard discs' turns (friction)
+    state = minimiser.init(x.ravel(), fn, free, np.repeat(local, 2))
     energies = [state.energy]
     while np.max(np.abs(state.grad)) > tol and state.iterations < max_it:
         state = minimiser.step(state, fn, system.max_step)

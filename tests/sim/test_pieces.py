@@ -140,3 +140,32 @@ def test_ldlt_factor_survives_a_failed_rebuild_and_rejects_a_silent_bad_update()
         g.solve(csc([[0, 1], [1, 3]]), b[:2])                    # same pattern: numeric refactor only
     A5 = csc([[2, 1], [1, 5]])
     np.testing.assert_allclose(g.solve(A5, b[:2]), np.linalg.solve(A5.toarray(), b[:2]), rtol=1e-12)
+
+
+def test_an_over_long_local_turn_is_cut_alone_and_the_rest_takes_its_newton_step():
+    """minimiser.step with ``local``: a point whose energy has no curvature (a slipping
+    disc's turn: E linear in it) wants an unbounded step; it is cut to max_step and the
+    stiff point still takes its full Newton step — without ``local`` the whole step is
+    damped until the turn fits, and the stiff point falls far short."""
+    from granular_cli.sim import minimiser
+
+    k, c, target, max_step = 10.0, 0.5, 0.2, 0.25
+
+    def energy(x, order):
+        E = 0.5 * k * ((x[0] - target) ** 2 + x[1] ** 2) + c * x[2]
+        g = np.array([k * (x[0] - target), k * x[1], c, 0.0])
+        # the whole diagonal stored (the turn's zero too), as System assembles it
+        H = sp.csc_matrix((np.array([k, k, 0.0, 1.0]), np.arange(4), np.arange(5)), shape=(4, 4)) \
+            if order == 2 else None
+        return E, g, H
+
+    free = np.array([True, True, True, False])          # a turn point's y is not a dof
+    x0 = np.zeros(4)
+    s = minimiser.step(minimiser.init(x0, energy, free, np.array([False, False, True, True])), energy, max_step)
+    assert not s.failed
+    # the stiff point: its whole Newton step, to the 1e-9 the minimum damping μ = 1e-10
+    # leaves; the turn: exactly max_step downhill
+    np.testing.assert_allclose(s.x[:2], [target, 0.0], atol=1e-9)
+    assert s.x[2] == pytest.approx(-max_step, rel=1e-12)
+    g = minimiser.step(minimiser.init(x0, energy, free), energy, max_step)
+    assert not g.failed and abs(g.x[2]) <= max_step and g.x[0] < 0.1 * target
