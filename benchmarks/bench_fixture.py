@@ -1,6 +1,7 @@
 """Built-in simulator: the paper's full specimen (111 parts) in its fixture — goal < 10 s on one core.
 
-Run:  python benchmarks/bench_fixture.py [--strain -0.2] [--rings 6] [--d-strain 0.01] [--mu 0.1] [--perturbation 0] [--json out.json]
+Run:  python benchmarks/bench_fixture.py [--strain -0.2] [--rings 6] [--d-strain 0.01] [--mu 0.1] [--force-tol 1e-6]
+      [--perturbation 0] [--json out.json]
 
 The specimen is ``make_specimen(make_design(), (5, 3))`` (66 hard discs, 27 soft full discs,
 12 halves, 6 segments), the scene ``scene_from_specimen`` with its defaults unless told
@@ -34,14 +35,25 @@ def main() -> None:
     ap.add_argument("--rings", type=int, default=FIXTURE_RINGS)
     ap.add_argument("--d-strain", type=float, default=0.01)
     ap.add_argument("--max-iterations", type=int, default=FIXTURE_MAX_ITERATIONS)
+    ap.add_argument("--force-tol", type=float, default=None, help="Newton's force tolerance, units of G0·h "
+                    "(default: the scene's)")
+    ap.add_argument("--penalty", type=float, default=None, help="soft contact stiffness, units of G0 per node")
+    ap.add_argument("--penalty-hard", type=float, default=None, help="hard–hard contact stiffness, units of G0")
+    ap.add_argument("--smoothing", type=float, default=None, help="contact onset width, units of h/penalty")
     ap.add_argument("--mu", type=float, default=0.0, help="particle and wall friction")
     ap.add_argument("--perturbation", type=float, default=None, help="seeded jitter, mm (default: the scene's 1e-3)")
+    ap.add_argument("--seed", type=int, default=0, help="the jitter's seed")
     ap.add_argument("--json", default=None, help="also write the result's to_dict() here")
     a = ap.parse_args()
     spec = make_specimen(make_design(), (5, 3))
     scene = scene_from_specimen(spec, shipped_material("DM60"), shipped_material("VeroWhite"), strain=a.strain,
-                                d_strain=a.d_strain, mu=a.mu, mu_wall=a.mu,
-                                resolution=SceneResolution(rings=a.rings, max_iterations=a.max_iterations))
+                                d_strain=a.d_strain, mu=a.mu, mu_wall=a.mu, seed=a.seed,
+                                resolution=SceneResolution(rings=a.rings, max_iterations=a.max_iterations,
+                                                           **{k: v for k, v in (("force_tol", a.force_tol),
+                                                                                 ("penalty", a.penalty),
+                                                                                 ("penalty_hard", a.penalty_hard),
+                                                                                 ("smoothing", a.smoothing))
+                                                              if v is not None}))
     if a.perturbation is not None:
         scene = scene.model_copy(update={"perturbation_mm": a.perturbation})
     t = time.perf_counter()
