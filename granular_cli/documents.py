@@ -238,7 +238,8 @@ class SceneResolution(BaseModel):
     below force_tol·G0·h (h = boundary node spacing); ``penalty``: contact stiffness
     per boundary node in units of G0 (soft contacts) and ``penalty_hard`` for hard–hard;
     ``smoothing``: the contact law's onset width in units of h/penalty (an accuracy
-    for time trade, docs/sim.md)."""
+    for time trade, docs/sim.md); ``max_iterations``: Newton iterations per solve before
+    the increment is cut back — a solve whose energy is still falling goes on, to 4×."""
 
     model_config = ConfigDict(frozen=True, extra="forbid")
 

@@ -39,6 +39,9 @@ from .system import System
 
 __all__ = ["Result", "build_system", "simulate"]
 
+_EXTEND = 4          # a solve still falling may run to 4 × max_iterations (_still_falling)
+_PROGRESS = 1e-5     # … while its last max_iterations/4 iterations gave ≥ 1e-5 of its energy drop
+
 
 @dataclass(frozen=True)
 class Result:
@@ -182,7 +185,7 @@ def _solve_increment(system: System, x: np.ndarray, tol: float, max_it: int, fre
     local[system.layout.n_geometric:] = True              # the hard discs' turns (friction)
     state = minimiser.init(x.ravel(), fn, free, np.repeat(local, 2))
     energies = [state.energy]
-    while np.max(np.abs(state.grad)) > tol and state.iterations < max_it:
+    while np.max(np.abs(state.grad)) > tol and (state.iterations < max_it or _still_falling(energies, max_it)):
         state = minimiser.step(state, fn, system.max_step)
         if state.failed:
             break
@@ -193,6 +196,20 @@ def _solve_increment(system: System, x: np.ndarray, tol: float, max_it: int, fre
     # what the pieces did not spend: sparse factorisation, line search bookkeeping
     system.timings["solver"] += (time.perf_counter() - t0) - (sum(system.timings.values()) - before)
     return state.x.reshape(-1, 2), ok, state.iterations, np.array(energies)
+
+
+def _still_falling(energies: list, max_it: int) -> bool:
+    """Past ``max_it`` iterations, whether a solve goes on: up to ``_EXTEND``·max_it while the
+    last max_it/4 iterations still lowered the energy by ≥ ``_PROGRESS`` of its whole drop
+    so far — a snap (the specimen rearranging, hundreds of steady iterations) converges
+    instead of being cut back and restarted from the increment's start, which throws the
+    progress away and meets the same snap; a solve that creeps stops at max_it."""
+    n = len(energies) - 1
+    if n >= _EXTEND * max_it:
+        return False
+    window = max(max_it // 4, 1)
+    drop = energies[0] - energies[-1]
+    return drop > 0 and energies[-1 - window] - energies[-1] >= _PROGRESS * drop
 
 
 def _start(system: System, x_base, F_base, F, d_eps, velocity) -> np.ndarray:

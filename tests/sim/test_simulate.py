@@ -118,3 +118,15 @@ def test_unperturbed_supercell_follows_the_primitive_cell():
     assert one.converged.all() and four.converged.all()
     np.testing.assert_allclose(four.stress_MPa, one.stress_MPa, rtol=1e-3)
     np.testing.assert_allclose(four.min_hard_gap_mm, one.min_hard_gap_mm, rtol=1e-3)
+
+
+def test_a_solve_past_its_iteration_limit_goes_on_only_while_its_energy_falls():
+    from granular_cli.sim.simulate import _EXTEND, _still_falling
+
+    max_it = 40
+    steady = list(np.linspace(10.0, 1.0, max_it + 1))           # a snap: falling all the way
+    assert _still_falling(steady, max_it)
+    flat = steady + [1.0] * (max_it // 4)                       # no progress over the last window
+    assert not _still_falling(flat, max_it)
+    assert not _still_falling(list(np.linspace(10.0, 1.0, _EXTEND * max_it + 1)), max_it)   # the cap
+    assert not _still_falling([1.0] * (max_it + 1), max_it)    # nothing gained at all
