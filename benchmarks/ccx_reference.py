@@ -1,6 +1,12 @@
-"""CalculiX reference run of the paper's unit cell, written as JSON for bench_sim.py --ccx.
+"""CalculiX reference run of the paper's unit cell (or its full specimen), written as JSON.
 
 Run:  python benchmarks/ccx_reference.py --mesh 0.6 --mu 0 [--cells 1x1] [--strain -0.2] [--threads 1] -o RESULT.json
+      python benchmarks/ccx_reference.py --specimen --mesh 2.5 --mu 0.1 --strain -0.2 [--threads 1] -o RESULT.json
+
+``--specimen``: the 111-part specimen in its fixture (``run_full_specimen(make_specimen(make_design(),
+(5, 3)), mesh_mm=, strain=, mu=, mu_wall=μ)``), for comparison with ``bench_fixture.py --json``; the
+JSON holds strain, stress_MPa, wall_s, converged, message and hold_strain (σ_eng before it is
+carried partly by the held part centres).
 
 The deck is ``granular_cli.decks.run_unit_cell(make_design(), cells=, mesh_mm=, strain=, mu=)``
 (the decks' CPS4R-type plane-stress cell); the JSON holds strain, stress_MPa, mesh_mm, mu, wall_s
@@ -26,8 +32,12 @@ def main() -> None:
     ap.add_argument("--cells", default="1x1")
     ap.add_argument("--strain", type=float, default=-0.2)
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--specimen", action="store_true", help="the full specimen in its fixture")
+    ap.add_argument("--timeout", type=float, default=3600.0, help="seconds")
     ap.add_argument("-o", "--output", required=True)
     a = ap.parse_args()
+    if a.specimen:
+        return _specimen(a)
     cells = tuple(int(c) for c in a.cells.split("x"))
     t = time.perf_counter()
     r = run_unit_cell(make_design(), cells=cells, mesh_mm=a.mesh, strain=a.strain, mu=a.mu, threads=a.threads,
@@ -39,6 +49,22 @@ def main() -> None:
     with open(a.output, "w") as f:
         json.dump(out, f)
     print(f"CalculiX {a.cells} cell, {a.mesh} mm, μ = {a.mu}, to ε = {a.strain}: {out['wall_s']:.1f} s, "
+          f"converged = {r.converged} ({r.message}) -> {a.output}")
+
+
+def _specimen(a) -> None:
+    from granular_cli.decks import run_full_specimen
+    from granular_cli.fabrication import make_specimen
+
+    t = time.perf_counter()
+    r = run_full_specimen(make_specimen(make_design(), (5, 3)), mesh_mm=a.mesh, strain=a.strain, mu=a.mu,
+                          mu_wall=a.mu, threads=a.threads, timeout_s=a.timeout)
+    out = {"model": "full", "mesh_mm": a.mesh, "mu": a.mu, "wall_s": time.perf_counter() - t,
+           "converged": r.converged, "message": r.message, "strain": r.strain.tolist(),
+           "stress_MPa": r.stress_MPa.tolist(), "hold_strain": r.hold_strain}
+    with open(a.output, "w") as f:
+        json.dump(out, f)
+    print(f"CalculiX full specimen, {a.mesh} mm, μ = {a.mu}, to ε = {a.strain}: {out['wall_s']:.1f} s, "
           f"converged = {r.converged} ({r.message}) -> {a.output}")
 
 

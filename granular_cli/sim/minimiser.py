@@ -51,13 +51,14 @@ class NewtonState:
     hess: sp.csc_matrix | None = field(default=None, repr=False)   # Hessian at x, if already known
     full: bool = True         # the last step was a full one (α = 1): the next full step is likely accepted
     factor: "Factor | None" = field(default=None, repr=False)   # kept across iterations (its pattern)
-    local: np.ndarray | None = field(default=None, repr=False)  # (n,) bool: dofs damped alone when too long
+    local: np.ndarray | None = field(default=None, repr=False)  # (n,) bool: dofs cut alone when too long
 
 
 def init(x: np.ndarray, energy_fn, free: np.ndarray, local: np.ndarray | None = None) -> NewtonState:
-    """``local`` (n,) bool: dofs (whole points, x and y) whose over-long step is damped on
-    its own instead of raising μ for all — a hard disc's turn: in slip its friction has no
-    curvature, so its Newton turn is unbounded, and the turn moves no contact geometry."""
+    """``local`` (n,) bool: dofs (whole points, x and y) whose over-long step is cut to
+    max_step on its own instead of raising μ for all (``step``) — a hard disc's turn: in
+    slip its friction has no curvature, so its Newton turn is unbounded, and the turn moves
+    no contact geometry."""
     E, g, _ = energy_fn(x, 1)
     g = np.where(free, g, 0.0)
     return NewtonState(x=x, energy=E, grad=g, free=free, local=local)
