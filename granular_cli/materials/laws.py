@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError, SolverError
-from .models import LinearElastic, Material, MooneyRivlin, NeoHookean
+from .models import LinearElastic, Material, MooneyRivlin
 
 __all__ = [
     "energy",

@@ -85,7 +85,6 @@ def test_several_plates_when_full(paper):
     assert len([p for p in plates if p.material == "DM60"]) > 1
     assert sum(len(p.placements) for p in plates) == len(paper.parts)
     for p in plates:  # no two parts overlap on a plate
-        sizes = np.array([[14.0, 14.0]])
         xy = p.placements[:, 1:]
         d = np.abs(xy[:, None, :] - xy[None, :, :]).max(axis=2)
         np.fill_diagonal(d, np.inf)
