@@ -1,7 +1,7 @@
 """Built-in simulator: the paper's full specimen (111 parts) in its fixture — goal < 10 s on one core.
 
 Run:  python benchmarks/bench_fixture.py [--strain -0.2] [--rings 6] [--d-strain 0.01] [--mu 0.1] [--force-tol 1e-6]
-      [--perturbation 0] [--json out.json]
+      [--perturbation 0] [--json out.json] [--ccx ccx.json]
 
 The specimen is ``make_specimen(make_design(), (5, 3))`` (66 hard discs, 27 soft full discs,
 12 halves, 6 segments), the scene ``scene_from_specimen`` with its defaults unless told
@@ -44,6 +44,8 @@ def main() -> None:
     ap.add_argument("--perturbation", type=float, default=None, help="seeded jitter, mm (default: the scene's 1e-3)")
     ap.add_argument("--seed", type=int, default=0, help="the jitter's seed")
     ap.add_argument("--json", default=None, help="also write the result's to_dict() here")
+    ap.add_argument("--ccx", default=None, help="a CalculiX result (ccx_reference.py --specimen -o R.json): "
+                    "print the RMS difference of σ_eng and the wall-time ratio")
     a = ap.parse_args()
     spec = make_specimen(make_design(), (5, 3))
     scene = scene_from_specimen(spec, shipped_material("DM60"), shipped_material("VeroWhite"), strain=a.strain,
@@ -71,11 +73,38 @@ def main() -> None:
               f"{r.min_hard_gap_mm[k]:10.4f} {s:7.2f} {int(r.iterations[k]):4d} {'yes' if r.converged[k] else 'NO'}")
     print(f"first hard–hard touch: {r.first_touch_strain()}; transformed ({r.criterion}): {r.transformed}")
     print(f"goal < {GOAL_S:g} s: {'met' if wall < GOAL_S else 'NOT met'} ({wall:.1f} s)")
+    if a.ccx:
+        _against_ccx(a.ccx, r, wall)
     if a.json:
         out = r.to_dict()
         out["bench_wall_s"] = wall
         with open(a.json, "w", encoding="utf-8") as f:
             json.dump(out, f, indent=1)
+
+
+def _against_ccx(path: str, r, wall: float) -> None:
+    """σ_eng against CalculiX's over the CalculiX increments after its holding step (before it
+    the held part centres carry load), RMS difference / RMS of CalculiX's (sim.accuracy), and
+    the ratio of the wall times."""
+    import numpy as np
+
+    from granular_cli.sim.accuracy import relative_rms
+
+    with open(path, encoding="utf-8") as f:
+        ref = json.load(f)
+    e, s = np.asarray(ref["strain"], float), np.asarray(ref["stress_MPa"], float)
+    lo = float(min(r.strain.min(), e.min()))
+    keep = e <= float(ref.get("hold_strain", 0.0)) - 1e-9
+    err = relative_rms(r.strain, r.stress_MPa, e[keep], s[keep], lo=lo)
+    print(f"CalculiX {ref.get('mesh_mm')} mm, μ = {ref.get('mu')}: {ref['wall_s']:.0f} s, converged "
+          f"{ref.get('converged')}, to ε = {e.min():.3f}; RMS difference of σ_eng over ε ∈ [{lo:g}, "
+          f"{float(ref.get('hold_strain', 0.0)):g}) {100 * err:.1f} %; CalculiX / built-in wall time "
+          f"{ref['wall_s'] / wall:.0f}×")
+    oc, ob = np.argsort(e), np.argsort(r.strain)
+    for eps in (-0.03, -0.05, -0.1, -0.15, -0.2):
+        if e.min() <= eps + 1e-9 and r.strain.min() <= eps + 1e-9:
+            print(f"  σ_eng at ε = {eps:g}: CalculiX {np.interp(eps, e[oc], s[oc]):.4f}, "
+                  f"built-in {np.interp(eps, r.strain[ob], r.stress_MPa[ob]):.4f} MPa")
 
 
 if __name__ == "__main__":
