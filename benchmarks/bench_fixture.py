@@ -1,6 +1,7 @@
 """Built-in simulator: the paper's full specimen (111 parts) in its fixture — goal < 10 s on one core.
 
-Run:  python benchmarks/bench_fixture.py [--strain -0.2] [--rings 6] [--d-strain 0.01] [--mu 0.1] [--force-tol 1e-6]
+Run:  python benchmarks/bench_fixture.py [--strain -0.2] [--rings 6] [--d-strain 0.01] [--mu 0.1] [--seed 0]
+      [--max-iterations 200] [--force-tol 1e-6] [--penalty 100] [--penalty-hard 1000] [--smoothing 1]
       [--perturbation 0] [--json out.json] [--ccx ccx.json]
 
 The specimen is ``make_specimen(make_design(), (5, 3))`` (66 hard discs, 27 soft full discs,
@@ -17,6 +18,8 @@ import argparse
 import json
 import os
 import time
+
+import numpy as np
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")       # one core
 
@@ -47,6 +50,7 @@ def main() -> None:
     ap.add_argument("--ccx", default=None, help="a CalculiX result (ccx_reference.py --specimen -o R.json): "
                     "print the RMS difference of σ_eng and the wall-time ratio")
     a = ap.parse_args()
+    ref = _load_ccx(a.ccx) if a.ccx else None            # a bad reference fails before the run, not after
     spec = make_specimen(make_design(), (5, 3))
     scene = scene_from_specimen(spec, shipped_material("DM60"), shipped_material("VeroWhite"), strain=a.strain,
                                 d_strain=a.d_strain, mu=a.mu, mu_wall=a.mu, seed=a.seed,
@@ -72,39 +76,66 @@ def main() -> None:
         print(f"{r.strain[k]:7.3f} {r.stress_MPa[k]:10.4f} {r.order_parameter[k]:6.2f} {r.paired_fraction[k]:6.2f} "
               f"{r.min_hard_gap_mm[k]:10.4f} {s:7.2f} {int(r.iterations[k]):4d} {'yes' if r.converged[k] else 'NO'}")
     print(f"first hard–hard touch: {r.first_touch_strain()}; transformed ({r.criterion}): {r.transformed}")
-    print(f"goal < {GOAL_S:g} s: {'met' if wall < GOAL_S else 'NOT met'} ({wall:.1f} s)")
-    if a.ccx:
-        _against_ccx(a.ccx, r, wall)
+    if a.strain <= -0.2 + 1e-9:
+        print(f"goal < {GOAL_S:g} s to ε = −0.2: {'met' if wall < GOAL_S else 'NOT met'} ({wall:.1f} s)")
+    else:
+        print(f"(the < {GOAL_S:g} s goal is for the path to ε = −0.2; this run stops at {a.strain:g})")
     if a.json:
         out = r.to_dict()
         out["bench_wall_s"] = wall
         with open(a.json, "w", encoding="utf-8") as f:
             json.dump(out, f, indent=1)
+    if ref is not None:
+        _against_ccx(ref, r, wall)
 
 
-def _against_ccx(path: str, r, wall: float) -> None:
+def _loading_branch(strain, stress):
+    """The points up to the first reversal of the strain (the loading branch), as arrays."""
+    e, s = np.asarray(strain, float), np.asarray(stress, float)
+    turn = np.flatnonzero(np.diff(e) > 0)                # ε grows again: unloading starts
+    end = turn[0] + 1 if len(turn) else len(e)
+    return e[:end], s[:end]
+
+
+def _load_ccx(path: str) -> dict:
+    """A ``ccx_reference.py --specimen`` result, checked: the full model, strain and stress,
+    its wall time, and increments past its hold."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            ref = json.load(f)
+        e, s = _loading_branch(ref["strain"], ref["stress_MPa"])
+        wall = float(ref["wall_s"])
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise SystemExit(f"--ccx {path}: not a readable CalculiX result ({exc})")
+    if ref.get("model") != "full":
+        raise SystemExit(f"--ccx {path}: model {ref.get('model')!r}, not the full specimen "
+                         "(ccx_reference.py --specimen)")
+    hold = float(ref.get("hold_strain", 0.0))
+    keep = e <= hold - 1e-9
+    if not keep.any():
+        raise SystemExit(f"--ccx {path}: no increment past its hold at ε = {hold:g}")
+    return {"strain": e[keep], "stress": s[keep], "hold": hold, "wall_s": wall, "mesh_mm": ref.get("mesh_mm"),
+            "mu": ref.get("mu"), "converged": ref.get("converged")}
+
+
+def _against_ccx(ref: dict, r, wall: float) -> None:
     """σ_eng against CalculiX's over the CalculiX increments after its holding step (before it
-    the held part centres carry load), RMS difference / RMS of CalculiX's (sim.accuracy), and
-    the ratio of the wall times."""
-    import numpy as np
-
+    the held part centres carry load) that both runs reached, RMS difference / RMS of
+    CalculiX's (sim.accuracy), and the ratio of the wall times (each its whole run)."""
     from granular_cli.sim.accuracy import relative_rms
 
-    with open(path, encoding="utf-8") as f:
-        ref = json.load(f)
-    e, s = np.asarray(ref["strain"], float), np.asarray(ref["stress_MPa"], float)
-    lo = float(min(r.strain.min(), e.min()))
-    keep = e <= float(ref.get("hold_strain", 0.0)) - 1e-9
-    err = relative_rms(r.strain, r.stress_MPa, e[keep], s[keep], lo=lo)
-    print(f"CalculiX {ref.get('mesh_mm')} mm, μ = {ref.get('mu')}: {ref['wall_s']:.0f} s, converged "
-          f"{ref.get('converged')}, to ε = {e.min():.3f}; RMS difference of σ_eng over ε ∈ [{lo:g}, "
-          f"{float(ref.get('hold_strain', 0.0)):g}) {100 * err:.1f} %; CalculiX / built-in wall time "
-          f"{ref['wall_s'] / wall:.0f}×")
-    oc, ob = np.argsort(e), np.argsort(r.strain)
+    e, s = ref["strain"], ref["stress"]
+    ours_e, ours_s = _loading_branch(r.strain, r.stress_MPa)
+    lo = float(max(ours_e.min(), e.min()))               # the strains both reached
+    err = relative_rms(ours_e, ours_s, e, s, lo=lo)
+    print(f"CalculiX {ref['mesh_mm']} mm, μ = {ref['mu']}: {ref['wall_s']:.0f} s, converged {ref['converged']}, "
+          f"to ε = {e.min():.3f}; RMS difference of σ_eng over ε ∈ [{lo:.3f}, {ref['hold']:g}) {100 * err:.1f} %; "
+          f"CalculiX / built-in wall time {ref['wall_s'] / wall:.1f}×")
+    oc, ob = np.argsort(e), np.argsort(ours_e)
     for eps in (-0.03, -0.05, -0.1, -0.15, -0.2):
-        if e.min() <= eps + 1e-9 and r.strain.min() <= eps + 1e-9:
+        if eps >= lo - 1e-9:
             print(f"  σ_eng at ε = {eps:g}: CalculiX {np.interp(eps, e[oc], s[oc]):.4f}, "
-                  f"built-in {np.interp(eps, r.strain[ob], r.stress_MPa[ob]):.4f} MPa")
+                  f"built-in {np.interp(eps, ours_e[ob], ours_s[ob]):.4f} MPa")
 
 
 if __name__ == "__main__":

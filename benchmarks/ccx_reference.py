@@ -4,7 +4,7 @@ Run:  python benchmarks/ccx_reference.py --mesh 0.6 --mu 0 [--cells 1x1] [--stra
       python benchmarks/ccx_reference.py --specimen --mesh 2.5 --mu 0.1 --strain -0.2 [--threads 1] -o RESULT.json
 
 ``--specimen``: the 111-part specimen in its fixture (``run_full_specimen(make_specimen(make_design(),
-(5, 3)), mesh_mm=, strain=, mu=, mu_wall=μ)``), for comparison with ``bench_fixture.py --json``; the
+(5, 3)), mesh_mm=, strain=, mu=, mu_wall=μ)``), for ``bench_fixture.py --ccx``; the
 JSON holds strain, stress_MPa, wall_s, converged, message and hold_strain (σ_eng before it is
 carried partly by the held part centres).
 
@@ -28,7 +28,7 @@ from granular_cli.geometry.design import make_design
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--mesh", type=float, default=0.6, help="element size, mm")
-    ap.add_argument("--mu", type=float, default=0.0, help="particle friction")
+    ap.add_argument("--mu", type=float, default=0.0, help="particle friction (with --specimen also the walls')")
     ap.add_argument("--cells", default="1x1")
     ap.add_argument("--strain", type=float, default=-0.2)
     ap.add_argument("--threads", type=int, default=1)
@@ -37,11 +37,13 @@ def main() -> None:
     ap.add_argument("-o", "--output", required=True)
     a = ap.parse_args()
     if a.specimen:
+        if a.cells != "1x1":
+            ap.error("--cells is for the unit cell; the specimen is the paper's 5x3")
         return _specimen(a)
     cells = tuple(int(c) for c in a.cells.split("x"))
     t = time.perf_counter()
     r = run_unit_cell(make_design(), cells=cells, mesh_mm=a.mesh, strain=a.strain, mu=a.mu, threads=a.threads,
-                      timeout_s=3600)
+                      timeout_s=a.timeout)
     out = {"mesh_mm": a.mesh, "mu": a.mu, "cells": a.cells, "wall_s": time.perf_counter() - t,
            "converged": r.converged, "message": r.message, "strain": r.strain.tolist(),
            "stress_MPa": r.stress_MPa.tolist(), "kinds": list(r.kinds),

@@ -9,6 +9,9 @@ The Hessian may be indefinite (buckling, contact switching) or singular (a rattl
 hard disc, the translation mode): we solve (H + μ D) d = −g with D = diag(H) floored,
 raising μ until the step is acceptable — Armijo, and no point moved further than
 ``max_step`` — and lowering μ after a good full step (Levenberg–Marquardt damping).
+Points flagged ``local`` (``init``: a hard disc's turn) are the exception: an over-long
+local step is cut to ``max_step`` on its own, or, if the cut step no longer descends,
+damped on its own (a boost of its μD), before μ is raised for all.
 Every accepted step lowers the energy, so the energy is non-increasing within an
 increment by construction.  A d with d·g > 0 (the damped matrix still indefinite) is
 reversed: it leans on a direction of negative curvature, and −d goes down it.  A damped
@@ -113,7 +116,9 @@ def step(state: NewtonState, energy_fn, max_step: float = np.inf) -> NewtonState
     in one iteration: a contact penalty only sees bodies that overlap, so a longer jump
     could carry a rigid disc clean through a soft one.  A disc's turn (its point's x = r·φ)
     is limited like a translation — an unlimited turn in slip flips sign every iteration —
-    but on its own (``init``'s ``local``): its step is cut, not the whole step damped."""
+    but on its own (``init``'s ``local``): its step is cut, or if the cut step does not
+    descend, it alone is damped more (up to ``_MAX_BOOSTS`` numeric refactors), before μ
+    is raised for the whole step."""
     x, free = state.x, state.free
     H = state.hess if state.hess is not None else energy_fn(x, 2)[2]
     g = np.where(free, state.grad, 0.0)
@@ -153,12 +158,15 @@ def step(state: NewtonState, energy_fn, max_step: float = np.inf) -> NewtonState
                 scale = np.where(far_pts, max_step / np.maximum(move, 1e-300), 1.0)
                 cut = d * np.repeat(scale, 2)
                 if cut @ g < 0:
-                    d, move, far_pts = cut, move * scale, np.zeros_like(far_pts)
+                    # exactly max_step (move·max_step/move can round one ulp above it,
+                    # and the step would then be refused and μ raised for all)
+                    d, move, far_pts = cut, np.where(far_pts, max_step, move), np.zeros_like(far_pts)
                     longest = float(move.max())
-            if far_pts.any() and boosts < _MAX_BOOSTS:
+            if far_pts.any() and boosts < _MAX_BOOSTS and not np.any((move > max_step) & ~local):
+                # (a non-local point too long as well: μ must rise for all anyway)
                 boosts += 1
                 far = np.repeat(far_pts, 2)
-                boost[far] *= np.repeat(np.maximum(2.0 * move / max_step, 2.0), 2)[far]
+                boost[far] *= np.repeat(2.0 * move / max_step, 2)[far]
                 continue
             trial = None if longest > max_step else _line_search(
                 state, d, energy_fn, extend=mu > _MU_MIN or slope > 0, max_alpha=max_step / max(longest, 1e-300),

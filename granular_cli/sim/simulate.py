@@ -203,7 +203,8 @@ def _still_falling(energies: list, max_it: int) -> bool:
     last max_it/4 iterations still lowered the energy by ≥ ``_PROGRESS`` of its whole drop
     so far — a snap (the specimen rearranging, hundreds of steady iterations) converges
     instead of being cut back and restarted from the increment's start, which throws the
-    progress away and meets the same snap; a solve that creeps stops at max_it."""
+    progress away and meets the same snap.  A solve that gains less than that stops at
+    max_it; one that keeps falling but never converges costs up to 4× before each cut-back."""
     n = len(energies) - 1
     if n >= _EXTEND * max_it:
         return False

@@ -142,14 +142,16 @@ def test_ldlt_factor_survives_a_failed_rebuild_and_rejects_a_silent_bad_update()
     np.testing.assert_allclose(g.solve(A5, b[:2]), np.linalg.solve(A5.toarray(), b[:2]), rtol=1e-12)
 
 
-def test_an_over_long_local_turn_is_cut_alone_and_the_rest_takes_its_newton_step():
+@pytest.mark.parametrize("max_step", [0.25, 0.203, 0.3141592653589793])
+def test_an_over_long_local_turn_is_cut_alone_and_the_rest_takes_its_newton_step(max_step):
     """minimiser.step with ``local``: a point whose energy has no curvature (a slipping
     disc's turn: E linear in it) wants an unbounded step; it is cut to max_step and the
     stiff point still takes its full Newton step — without ``local`` the whole step is
-    damped until the turn fits, and the stiff point falls far short."""
+    damped until the turn fits, and the stiff point falls far short.  max_step values that
+    are not powers of two: the cut length must not round above max_step."""
     from granular_cli.sim import minimiser
 
-    k, c, target, max_step = 10.0, 0.5, 0.2, 0.25
+    k, c, target = 10.0, 0.5, 0.2
 
     def energy(x, order):
         E = 0.5 * k * ((x[0] - target) ** 2 + x[1] ** 2) + c * x[2]
@@ -164,8 +166,37 @@ def test_an_over_long_local_turn_is_cut_alone_and_the_rest_takes_its_newton_step
     s = minimiser.step(minimiser.init(x0, energy, free, np.array([False, False, True, True])), energy, max_step)
     assert not s.failed
     # the stiff point: its whole Newton step, to the 1e-9 the minimum damping μ = 1e-10
-    # leaves; the turn: exactly max_step downhill
+    # leaves; the turn: exactly max_step downhill; μ not raised
     np.testing.assert_allclose(s.x[:2], [target, 0.0], atol=1e-9)
     assert s.x[2] == pytest.approx(-max_step, rel=1e-12)
+    assert s.mu < 1e-8
     g = minimiser.step(minimiser.init(x0, energy, free), energy, max_step)
     assert not g.failed and abs(g.x[2]) <= max_step and g.x[0] < 0.1 * target
+
+
+def test_a_local_turn_whose_cut_step_climbs_is_damped_alone():
+    """The turn couples to a stiff point (ρ) so that the Newton step moves the stiff point
+    uphill in its own gradient and the long turn pays for it: cut to max_step, the step
+    climbs, so the turn alone is damped more (numeric refactors) — μ is not raised for
+    all (it would be without the boost: μ ≥ 1e-4 during the step, ≥ 1e-5 after it)."""
+    from granular_cli.sim import minimiser
+
+    g0, g2, rho, h2, max_step = 2.0, 1.0, 0.009, 1e-4, 500.0   # H = [[1, ρ], [ρ, h2]] ≻ 0
+    Hd = np.array([[1.0, 0.0, rho, 0.0], [0.0, 1.0, 0.0, 0.0], [rho, 0.0, h2, 0.0], [0.0, 0.0, 0.0, 1.0]])
+    gl = np.array([g0, 0.0, g2, 0.0])
+
+    def energy(x, order):
+        H = sp.csc_matrix(Hd) if order == 2 else None
+        if H is not None:
+            H.sort_indices()
+        return float(gl @ x + 0.5 * x @ Hd @ x), gl + Hd @ x, H
+
+    newton = -np.linalg.solve(Hd[:3, :3], gl[:3])
+    assert abs(newton[0]) < max_step < abs(newton[2])                     # only the turn is too long
+    assert g0 * newton[0] + g2 * np.sign(newton[2]) * max_step > 0       # and the cut step climbs
+    free = np.array([True, True, True, False])
+    s = minimiser.step(minimiser.init(np.zeros(4), energy, free, np.array([False, False, True, True])),
+                       energy, max_step)
+    assert not s.failed and s.energy < 0.0
+    assert abs(s.x[2]) <= max_step and abs(s.x[0]) <= max_step
+    assert s.mu < 1e-8

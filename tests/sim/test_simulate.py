@@ -128,5 +128,36 @@ def test_a_solve_past_its_iteration_limit_goes_on_only_while_its_energy_falls():
     assert _still_falling(steady, max_it)
     flat = steady + [1.0] * (max_it // 4)                       # no progress over the last window
     assert not _still_falling(flat, max_it)
+    assert _still_falling(list(np.linspace(10.0, 1.0, _EXTEND * max_it)), max_it)          # one short of it
     assert not _still_falling(list(np.linspace(10.0, 1.0, _EXTEND * max_it + 1)), max_it)   # the cap
     assert not _still_falling([1.0] * (max_it + 1), max_it)    # nothing gained at all
+    almost = steady + [1.0] * (max_it // 4 - 1)                 # one falling step left in the window
+    assert _still_falling(almost, max_it)
+
+
+def test_a_long_steady_descent_converges_past_max_iterations():
+    """_solve_increment on a toy energy, E = √(1 + (x − L)²) + y²/2, whose Newton steps
+    max_step caps at 1 mm: about L iterations, all of them lowering E — with max_it = 20 it
+    converges (L = 40) instead of stopping at 20, and stops at the 4× cap when L is too far."""
+    from collections import defaultdict
+    from types import SimpleNamespace
+
+    import scipy.sparse as sp
+
+    from granular_cli.sim.simulate import _EXTEND, _solve_increment
+
+    def toy(L):
+        def energy(x, order):
+            r = x[0] - L
+            s = np.sqrt(1.0 + r * r)
+            H = sp.csc_matrix(np.diag([1.0 / s**3, 1.0])) if order == 2 else None
+            return s + 0.5 * x[1] ** 2, np.array([r / s, x[1]]), H
+        return SimpleNamespace(energy=energy, layout=SimpleNamespace(n_points=1, n_geometric=1),
+                               timings=defaultdict(float), max_step=1.0)
+
+    free = np.ones(2, dtype=bool)
+    x, ok, its, hist = _solve_increment(toy(40.0), np.zeros((1, 2)), 1e-8, 20, free)
+    assert ok and 20 < its < _EXTEND * 20 and x[0, 0] == pytest.approx(40.0, abs=1e-6)
+    assert np.all(np.diff(hist) <= 0.0)
+    _, ok, its, _ = _solve_increment(toy(400.0), np.zeros((1, 2)), 1e-8, 20, free)
+    assert not ok and its == _EXTEND * 20
