@@ -24,7 +24,7 @@ from .layout import Layout
 from .mesh import disc_mesh
 from .piece_mesh import piece_mesh
 from .soft_contact import NodeSegmentContact
-from .system import System
+from .system import System, step_limit
 from .walls import Walls
 
 __all__ = ["build_fixture_system"]
@@ -83,7 +83,7 @@ def build_fixture_system(scene: Scene) -> tuple[System, np.ndarray]:
                                               layout.n_mesh, axis=0)
         x[layout.hard_points()] += rng.standard_normal((layout.n_hard, 2)) * scene.perturbation_mm
     system.force_scale = G0 * h
-    system.max_step = 0.5 * min(h, float(layout.hard_radii.min()) if layout.n_hard else h)
+    system.max_step = step_limit(layout, h)
     return system, x
 
 

@@ -35,7 +35,7 @@ from .path import strain_schedule
 from .pattern_match import MATCH_TRANSFORMED, pattern_match
 from .soft_contact import NodeSegmentContact
 from .space import PeriodicCell
-from .system import System
+from .system import System, step_limit
 
 __all__ = ["Result", "build_system", "simulate"]
 
@@ -174,7 +174,7 @@ def build_system(scene: Scene) -> tuple[System, np.ndarray]:
         x[: layout.n_soft_nodes] += np.repeat(jit_soft, layout.n_mesh, axis=0)
         x[layout.hard_points()] += jit_hard
     system.force_scale = G0 * h
-    system.max_step = 0.5 * min(h, float(layout.hard_radii.min()) if layout.n_hard else h)
+    system.max_step = step_limit(layout, h)
     return system, x
 
 

@@ -27,7 +27,20 @@ from .kernels import csc_from_triplets, csc_merge, csc_slots, scatter_add
 from .layout import Layout
 from .space import PeriodicCell  # or fixture_space.FixtureSpace (same interface)
 
-__all__ = ["System"]
+__all__ = ["System", "step_limit"]
+
+#: a point moves at most this fraction of min(node spacing, smallest hard radius) per Newton iteration
+STEP_FRACTION = 0.25
+
+
+def step_limit(layout: Layout, h: float) -> float:
+    """``System.max_step`` (mm): STEP_FRACTION of the smaller of the boundary node spacing h and
+    the smallest hard radius.  A penalty only sees bodies that overlap, so a longer jump could
+    carry a rigid disc through a soft one; and a shorter step keeps Newton's quadratic model
+    of the contacts valid over it — a quarter rather than a half cut the iterations by 10–25 %
+    (the specimen at 4 rings, μ = 0 and 0.1 over three seeds; the unit cell 224 → 192,
+    178 → 173) with σ_eng unchanged to the run-to-run scatter (docs/sim.md)."""
+    return STEP_FRACTION * min(h, float(layout.hard_radii.min()) if layout.n_hard else h)
 
 
 @dataclass
