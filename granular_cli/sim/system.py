@@ -37,7 +37,7 @@ def step_limit(layout: Layout, h: float) -> float:
     """``System.max_step`` (mm): STEP_FRACTION of the smaller of the boundary node spacing h and
     the smallest hard radius.  A penalty only sees bodies that overlap, so a longer jump could
     carry a rigid disc through a soft one; and a shorter step keeps Newton's quadratic model
-    of the contacts valid over it — a quarter rather than a half cut the iterations by 10–25 %
+    of the contacts valid over it — a quarter rather than a half cut the iterations by 7–22 %
     (the specimen at 4 rings, μ = 0 and 0.1 over three seeds; the unit cell 224 → 192,
     178 → 173) with σ_eng unchanged to the run-to-run scatter (docs/sim.md)."""
     return STEP_FRACTION * min(h, float(layout.hard_radii.min()) if layout.n_hard else h)
