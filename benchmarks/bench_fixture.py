@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import sys
 import time
 
 import numpy as np
@@ -97,6 +98,12 @@ def _loading_branch(strain, stress):
     return e[:end], s[:end]
 
 
+def _refuse(message: str) -> None:
+    """One line on stderr and exit code 2, as the CLI does for bad input."""
+    print(message, file=sys.stderr)
+    raise SystemExit(2)
+
+
 def _load_ccx(path: str) -> dict:
     """A ``ccx_reference.py --specimen`` result, checked: the full model, strain and stress,
     its wall time, and increments past its hold."""
@@ -106,14 +113,13 @@ def _load_ccx(path: str) -> dict:
         e, s = _loading_branch(ref["strain"], ref["stress_MPa"])
         wall = float(ref["wall_s"])
     except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise SystemExit(f"--ccx {path}: not a readable CalculiX result ({exc})")
+        _refuse(f"--ccx {path}: not a readable CalculiX result ({exc})")
     if ref.get("model") != "full":
-        raise SystemExit(f"--ccx {path}: model {ref.get('model')!r}, not the full specimen "
-                         "(ccx_reference.py --specimen)")
+        _refuse(f"--ccx {path}: model {ref.get('model')!r}, not the full specimen (ccx_reference.py --specimen)")
     hold = float(ref.get("hold_strain", 0.0))
     keep = e <= hold - 1e-9
     if not keep.any():
-        raise SystemExit(f"--ccx {path}: no increment past its hold at ε = {hold:g}")
+        _refuse(f"--ccx {path}: no increment past its hold at ε = {hold:g}")
     return {"strain": e[keep], "stress": s[keep], "hold": hold, "wall_s": wall, "mesh_mm": ref.get("mesh_mm"),
             "mu": ref.get("mu"), "converged": ref.get("converged")}
 
@@ -122,6 +128,7 @@ def _against_ccx(ref: dict, r, wall: float) -> None:
     """σ_eng against CalculiX's over the CalculiX increments after its holding step (before it
     the held part centres carry load) that both runs reached, RMS difference / RMS of
     CalculiX's (sim.accuracy), and the ratio of the wall times (each its whole run)."""
+    from granular_cli.decks.cell_result import stress_at
     from granular_cli.sim.accuracy import relative_rms
 
     e, s = ref["strain"], ref["stress"]
@@ -131,11 +138,10 @@ def _against_ccx(ref: dict, r, wall: float) -> None:
     print(f"CalculiX {ref['mesh_mm']} mm, μ = {ref['mu']}: {ref['wall_s']:.0f} s, converged {ref['converged']}, "
           f"to ε = {e.min():.3f}; RMS difference of σ_eng over ε ∈ [{lo:.3f}, {ref['hold']:g}) {100 * err:.1f} %; "
           f"CalculiX / built-in wall time {ref['wall_s'] / wall:.1f}×")
-    oc, ob = np.argsort(e), np.argsort(ours_e)
-    for eps in (-0.03, -0.05, -0.1, -0.15, -0.2):
+    for eps in (-0.03, -0.05, -0.1, -0.15, -0.2):         # both branches have decreasing strain
         if eps >= lo - 1e-9:
-            print(f"  σ_eng at ε = {eps:g}: CalculiX {np.interp(eps, e[oc], s[oc]):.4f}, "
-                  f"built-in {np.interp(eps, ours_e[ob], ours_s[ob]):.4f} MPa")
+            print(f"  σ_eng at ε = {eps:g}: CalculiX {stress_at(e, s, eps):.4f}, "
+                  f"built-in {stress_at(ours_e, ours_s, eps):.4f} MPa")
 
 
 if __name__ == "__main__":
