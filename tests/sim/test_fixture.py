@@ -258,3 +258,25 @@ def test_paper_specimen_to_modest_strain_converges(specimen, mu):
         for e in hist:
             assert np.all(np.diff(e) <= 1e-12 * max(1.0, abs(e[0])))
     assert r.order_parameter[0] == 0.0                                  # P8': no hard partners at the start
+
+
+@pytest.mark.parametrize("content", [None, "{not json", '{"model": "cell", "strain": [-0.1], "stress_MPa": [-0.1], '
+                                     '"wall_s": 1}', '{"model": "full", "strain": [-0.01], "stress_MPa": [-0.01], '
+                                     '"wall_s": 1, "hold_strain": -0.01}'])
+def test_bench_fixture_refuses_a_bad_calculix_reference_before_running(tmp_path, content):
+    """benchmarks/bench_fixture.py --ccx: a missing, corrupt, unit-cell or hold-only reference is
+    refused in one line with exit code 2 before the run, and no --json is written."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    ref = tmp_path / "ref.json"
+    if content is not None:
+        ref.write_text(content)
+    out = tmp_path / "out.json"
+    script = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_fixture.py"
+    p = subprocess.run([sys.executable, str(script), "--strain", "-0.01", "--rings", "3", "--ccx", str(ref),
+                        "--json", str(out)], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2, p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1 and str(ref) in p.stderr and "Traceback" not in p.stderr
+    assert p.stdout == "" and not out.exists()
