@@ -11,7 +11,10 @@ import typer
 
 from .common import check_finite, console, parse_cells, print_json
 
-__all__ = ["register"]
+__all__ = ["register", "MAX_RADIUS_SCATTER"]
+
+#: largest --radius-scatter (std of r/r0 − 1): 3σ = 30 % is already a different particle
+MAX_RADIUS_SCATTER = 0.1
 
 
 def scene(
@@ -27,7 +30,11 @@ def scene(
     mu: float = typer.Option(0.0, "--mu", help="Particle–particle friction μ (the paper's FE used 0.1)."),
     mu_wall: float = typer.Option(None, "--mu-wall", help="Particle–wall friction of a fixture scene "
                                                           "(default: --mu)."),
-    seed: int = typer.Option(0, "--seed", help="Seed of the symmetry-breaking jitter."),
+    radius_scatter: float = typer.Option(0.0, "--radius-scatter", help="Imperfections: std of r/r0 − 1 of every "
+                                         f"disc (0 ≤ s ≤ {MAX_RADIUS_SCATTER:g}; e.g. 0.01 for 1 %)."),
+    position_scatter: float = typer.Option(0.0, "--position-scatter", help="Imperfections: std of each centre "
+                                           "coordinate, mm (0 ≤ s ≤ a quarter of the smallest radius)."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the symmetry-breaking jitter and of the imperfections."),
     force: bool = typer.Option(False, "--force", help="Overwrite an existing output."),
     json_out: bool = typer.Option(False, "--json", help="Print the scene as JSON as well."),
 ):
@@ -35,8 +42,13 @@ def scene(
     (materials copied from the database).  --mu is the particle friction, --mu-wall the
     fixture's wall friction (default: the same μ); μ > 0 brings in the friction effect.
 
+    --radius-scatter and --position-scatter add seeded imperfections (Monte-Carlo
+    robustness: vary --seed); in a fixture the trimmed pieces are trimmed again from their
+    scattered discs.
+
     Example:  granular scene design.json --cells 1x1 --strain -0.3 -o scene.json
               granular scene specimen.json --strain -0.2 -o fixture.json
+              granular scene specimen.json --radius-scatter 0.01 --seed 3 -o fixture-3.json
     """
     from ..documents import SceneResolution, load_document
     from ..errors import InputError
@@ -54,6 +66,7 @@ def scene(
     if rings is not None and not 2 <= rings <= 40:
         raise InputError(f"--rings = {rings} is outside 2–40")
     doc = load_document(design_file, expect=("design", "specimen"))
+    imperfections = _imperfections(doc, radius_scatter, position_scatter, seed)
     if doc.kind == "specimen":
         if cells != "1x1":
             raise InputError(f"--cells = {cells} applies to unit cells; a specimen scene has the specimen's own "
@@ -61,7 +74,8 @@ def scene(
         res = SceneResolution(rings=rings or FIXTURE_RINGS, max_iterations=FIXTURE_MAX_ITERATIONS)
         sc = scene_from_specimen(doc, get_material(doc.soft_material), get_material(doc.hard_material),
                                  strain=strain, unload=unload, d_strain=d_strain, mu=mu,
-                                 mu_wall=mu if mu_wall is None else mu_wall, resolution=res, seed=seed)
+                                 mu_wall=mu if mu_wall is None else mu_wall, resolution=res,
+                                 imperfections=imperfections, seed=seed)
         write_text(output, sc.to_json(), force=force)
         if json_out:
             return print_json(sc.model_dump(mode="json"))
@@ -72,12 +86,36 @@ def scene(
     rings = rings or 8
     sc = scene_from_design(design, get_material(design.soft_material), get_material(design.hard_material),
                            cells=(m1, m2), strain=strain, unload=unload, d_strain=d_strain, mu=mu,
-                           resolution=SceneResolution(rings=rings), seed=seed)
+                           resolution=SceneResolution(rings=rings), imperfections=imperfections, seed=seed)
     write_text(output, sc.to_json(), force=force)
     if json_out:
         return print_json(sc.model_dump(mode="json"))
     console().print(f"scene: {design.pair} χ = {design.chi:g}, {m1}x{m2} cells, {len(sc.discs)} discs, "
                     f"ε → {sc.loading.path}, θ = {sc.loading.theta_deg:g}° -> {output}")
+
+
+def _imperfections(doc, radius_scatter: float, position_scatter: float, seed: int):
+    """The scene's SceneImperfections from the scatter options, checked against the document's
+    particles: a larger scatter than this makes overlaps deeper than the contact model's
+    working penetration, not an imperfection."""
+    from ..documents import SceneImperfection
+    from ..errors import InputError
+
+    check_finite("--radius-scatter", radius_scatter, valid=f"0 ≤ s ≤ {MAX_RADIUS_SCATTER:g}")
+    check_finite("--position-scatter", position_scatter, valid="0 ≤ s mm")
+    if not 0.0 <= radius_scatter <= MAX_RADIUS_SCATTER:
+        raise InputError(f"--radius-scatter = {radius_scatter:g}; valid: 0 ≤ s ≤ {MAX_RADIUS_SCATTER:g}")
+    radii = [p.radius for p in doc.parts] if doc.kind == "specimen" else [doc.radius_mm, doc.small_radius_mm]
+    limit = 0.25 * min(radii)
+    if not 0.0 <= position_scatter <= limit:
+        raise InputError(f"--position-scatter = {position_scatter:g} mm; valid: 0 ≤ s ≤ {limit:.3g} mm "
+                         "(a quarter of the smallest radius)")
+    out = []
+    if radius_scatter > 0:
+        out.append(SceneImperfection(kind="radius", scatter=radius_scatter, seed=seed))
+    if position_scatter > 0:
+        out.append(SceneImperfection(kind="position", scatter=position_scatter, seed=seed + 1))
+    return tuple(out)
 
 
 def register(app: typer.Typer) -> None:

@@ -11,7 +11,7 @@ soft-hyperelastic      always (soft discs)                 elasticity, hyperelas
 periodic-cell          unit-cell scenes                    space.PeriodicCell
 rigid-hard             E_hard / E0_soft ≥ RIGID_RATIO       layout (2 dof per disc; μ > 0 adds its turn)
 unloading              the strain path returns             path
-imperfections          the scene lists some (unit cells)   imperfections
+imperfections          the scene lists some                imperfections
 friction               μ > 0                               friction (hard discs then turn: layout)
 walls                  fixture scenes                      fixture_space.FixtureSpace, walls
 deformable-hard        E_hard / E0_soft < RIGID_RATIO       — unsupported
@@ -52,9 +52,6 @@ def small_strain_modulus(m: SceneMaterial) -> float:
 def derive_effects(scene: Scene) -> tuple[str, ...]:
     """The effects ``scene`` needs, in the order they are reported."""
     soft, hard = scene.soft_material, scene.hard_material
-    if scene.geometry == "fixture" and scene.imperfections:
-        raise UnsupportedEffectError("effect 'imperfections' is not supported in fixture scenes (trimmed pieces "
-                                     "would need re-trimming); valid: imperfections = [] or a unit-cell scene")
     if scene.geometry == "unit-cell" and scene.parts:
         raise InputError(f"a unit-cell scene lists {len(scene.parts)} trimmed parts; valid: parts only in "
                          "fixture scenes (granular scene SPECIMEN.json)")

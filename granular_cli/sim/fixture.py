@@ -14,12 +14,15 @@ import numpy as np
 
 from ..documents import Scene
 from ..errors import InputError
+from ..fabrication.trimming import disc_box_area, overhangs, piece_outline
+from ..tolerances import SLIVER_MM
 from .effects import has_friction, soft_shear_modulus
 from .friction import Friction
 from .elasticity import SoftElasticity
 from .fixture_space import FixtureSpace
 from .hard_contact import HardHardContact, NodeCircleContact
 from .hyperelastic import MooneyRivlinPS
+from .imperfections import apply_imperfections
 from .layout import Layout
 from .mesh import disc_mesh
 from .piece_mesh import piece_mesh
@@ -30,13 +33,38 @@ from .walls import Walls
 __all__ = ["build_fixture_system"]
 
 
-def _soft_bodies(scene: Scene, n_rings: int):
-    """(nodes per body list of (n_mesh, 2) mm, the unit ring mesh)."""
+def _bodies(scene: Scene, n_rings: int):
+    """(soft bodies: list of (n_mesh, 2) node arrays, mm; hard centres (n, 2); hard radii (n,);
+    the unit ring mesh).
+
+    With ``scene.imperfections`` every disc — soft, hard, and the uncut disc of every
+    trimmed piece — is scattered like a unit cell's (``apply_imperfections``, one draw
+    over all of them), and a trimmed piece is trimmed again from its scattered disc
+    (``fabrication.trimming.piece_outline``): its straight edges stay on the walls, as a
+    piece printed from a scattered disc would be; one the scatter moved clear of every
+    wall becomes a full disc."""
     unit = disc_mesh(1.0, n_rings)
-    bodies = [np.array([d.x, d.y]) + d.radius * unit.nodes for d in scene.discs if d.kind == "L"]
-    for p in scene.parts:
-        bodies.append(piece_mesh(p.outline, p.centre, p.radius, n_rings).nodes)
-    return bodies, unit
+    full = [d for d in scene.discs if d.kind == "L"]
+    hard = [d for d in scene.discs if d.kind == "S"]
+    c = np.array([(d.x, d.y) for d in full + hard] + [p.centre for p in scene.parts], dtype=float).reshape(-1, 2)
+    r = np.array([d.radius for d in full + hard] + [p.radius for p in scene.parts], dtype=float)
+    c, r = apply_imperfections(c, r, scene.imperfections)
+    n_full, n_hard = len(full), len(hard)
+    bodies = [c[k] + r[k] * unit.nodes for k in range(n_full)]
+    box = (0.0, 0.0, float(scene.a1[0]), float(scene.a2[1]))
+    for k, p in enumerate(scene.parts):
+        ck, rk = c[n_full + n_hard + k], float(r[n_full + n_hard + k])
+        if not scene.imperfections:
+            bodies.append(piece_mesh(p.outline, p.centre, p.radius, n_rings).nodes)
+        elif np.all(overhangs(ck[None], np.array([rk]), box) <= SLIVER_MM):
+            bodies.append(ck + rk * unit.nodes)                       # scattered clear of the walls
+        elif disc_box_area(ck[None], np.array([rk]), box)[0] < 0.05 * np.pi * rk**2:
+            raise InputError(f"imperfections {[i.model_dump() for i in scene.imperfections]} leave trimmed part "
+                             f"{p.part} with under 5 % of its disc inside the cavity; valid: a scatter small "
+                             "against the particles (position ≪ r, radius ≪ 1)")
+        else:
+            bodies.append(piece_mesh(piece_outline(ck, rk, box), tuple(ck), rk, n_rings).nodes)
+    return bodies, c[n_full:n_full + n_hard], r[n_full:n_full + n_hard], unit
 
 
 def build_fixture_system(scene: Scene) -> tuple[System, np.ndarray]:
@@ -46,17 +74,13 @@ def build_fixture_system(scene: Scene) -> tuple[System, np.ndarray]:
         raise InputError(f"fixture scene a1 = {scene.a1}, a2 = {scene.a2}: valid a1 = (W0, 0), a2 = (0, H0) "
                          "with W0, H0 > 0 (the cavity)")
     res = scene.resolution
-    bodies, unit = _soft_bodies(scene, res.rings)
+    bodies, hard_c, hard_r, unit = _bodies(scene, res.rings)
     if not bodies:
         raise InputError("scene has no soft (L) disc or part; the simulator needs at least one")
-    hard = [d for d in scene.discs if d.kind == "S"]
     soft_ref = np.vstack(bodies)
     centres = np.array([b[0] for b in bodies])
     bound = np.array([np.linalg.norm(b - b[0], axis=1).max() for b in bodies])
-    layout = Layout(unit, centres, bound,
-                    np.array([(d.x, d.y) for d in hard], dtype=float).reshape(-1, 2),
-                    np.array([d.radius for d in hard], dtype=float), soft_reference=soft_ref,
-                    rotations=has_friction(scene))
+    layout = Layout(unit, centres, bound, hard_c, hard_r, soft_reference=soft_ref, rotations=has_friction(scene))
     space = FixtureSpace(W0, H0)
     m = scene.soft_material
     material = MooneyRivlinPS(m.C10_MPa, m.C01_MPa or 0.0, m.D1_per_MPa)

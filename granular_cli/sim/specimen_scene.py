@@ -31,13 +31,15 @@ FIXTURE_RINGS = 6
 
 def scene_from_specimen(specimen: Specimen, soft, hard, *, strain: float | None = None, unload: bool = False,
                         d_strain: float = 0.01, mu: float = 0.0, mu_wall: float = 0.0,
-                        resolution: SceneResolution | None = None, seed: int = 0) -> Scene:
+                        resolution: SceneResolution | None = None, imperfections=(), seed: int = 0) -> Scene:
     """The fixture scene of ``specimen`` (``fabrication.make_specimen``).
 
     ``soft``, ``hard`` : material models (``granular_cli.materials``).
     ``strain`` : target ε_eng = plate displacement / H0 (default: the design's strain).
     ``mu``, ``mu_wall`` : particle–particle and particle–wall friction (the paper's table: 0.1 each).
     ``resolution`` : default ``SceneResolution(rings=FIXTURE_RINGS, max_iterations=FIXTURE_MAX_ITERATIONS)``.
+    ``imperfections`` : ``SceneImperfection``s (radius or position scatter); trimmed pieces are
+    trimmed again from their scattered discs (``fixture``).
     """
     target = specimen.design.strain if strain is None else strain
     if not math.isfinite(target) or not -0.6 <= target < 0:
@@ -69,5 +71,6 @@ def scene_from_specimen(specimen: Specimen, soft, hard, *, strain: float | None 
         soft_material=scene_material(soft), hard_material=scene_material(hard),
         mu_particle=mu, mu_wall=mu_wall,
         loading=SceneLoading(theta_deg=90.0, path=path, d_strain=d_strain),
-        resolution=resolution or SceneResolution(rings=FIXTURE_RINGS, max_iterations=FIXTURE_MAX_ITERATIONS), seed=seed,
+        resolution=resolution or SceneResolution(rings=FIXTURE_RINGS, max_iterations=FIXTURE_MAX_ITERATIONS),
+        imperfections=tuple(imperfections), seed=seed,
     )

@@ -62,6 +62,25 @@ def test_specimen_scene_is_a_fixture_and_simulates(cli, tmp_path):
     assert (doc["mu_particle"], doc["mu_wall"]) == (0.1, 0.2)
 
 
+def test_scatter_options_write_imperfections_and_refuse_bad_values(cli, tmp_path):
+    d, sp = tmp_path / "design.json", tmp_path / "specimen.json"
+    assert cli("design", "-o", d).returncode == 0
+    assert cli("specimen", d, "--cells", "2x1", "-o", sp).returncode == 0
+    for source in (d, sp):                                   # a unit cell and a fixture
+        out = tmp_path / f"scatter-{source.stem}.json"
+        r = cli("scene", source, "--radius-scatter", "0.02", "--position-scatter", "0.05", "--seed", "7", "-o", out)
+        assert r.returncode == 0, r.stderr
+        imps = json.loads(out.read_text())["imperfections"]
+        assert [(i["kind"], i["scatter"]) for i in imps] == [("radius", 0.02), ("position", 0.05)]
+        assert {i["seed"] for i in imps} == {7, 8}
+    for flag, value in (("--radius-scatter", "0.5"), ("--radius-scatter", "-0.01"), ("--radius-scatter", "nan"),
+                        ("--position-scatter", "3"), ("--position-scatter", "-1")):
+        bad = tmp_path / "bad.json"
+        r = cli("scene", sp, flag, value, "-o", bad)
+        assert r.returncode == 2 and r.stderr.count("\n") == 1 and flag in r.stderr and value in r.stderr
+        assert "valid" in r.stderr and not bad.exists()
+
+
 def test_friction_scene_simulates_with_the_friction_effect(cli, tmp_path):
     d, s = tmp_path / "design.json", tmp_path / "mu.json"
     assert cli("design", "-o", d).returncode == 0

@@ -11,7 +11,8 @@ import math
 import numpy as np
 import pytest
 
-from granular_cli.documents import DiscDoc, Scene, SceneLoading, ScenePart, SceneResolution, load_document
+from granular_cli.documents import (DiscDoc, Scene, SceneImperfection, SceneLoading, ScenePart, SceneResolution,
+                                   load_document)
 from granular_cli.fabrication import make_specimen
 from granular_cli.geometry.design import make_design
 from granular_cli.geometry.loading import applied_gradient
@@ -85,16 +86,80 @@ def test_fixture_scene_of_the_paper_specimen_has_every_part(specimen, tmp_path):
     assert system.pieces[0].area.sum() == pytest.approx(soft_area, rel=0.006)
 
 
-def test_wall_friction_is_an_effect_and_imperfections_are_refused(specimen):
+def test_wall_friction_and_imperfections_are_effects(specimen):
     assert "friction" in derive_effects(scene_from_specimen(specimen, SOFT, HARD, mu_wall=0.1))
     assert "friction" not in derive_effects(scene_from_specimen(specimen, SOFT, HARD))
-    sc = scene_from_specimen(specimen, SOFT, HARD)
-    from granular_cli.documents import SceneImperfection
-
-    with pytest.raises(UnsupportedEffectError, match="imperfections"):
-        derive_effects(sc.model_copy(update={"imperfections": (SceneImperfection(kind="radius", scatter=0.01),)}))
+    imp = (SceneImperfection(kind="radius", scatter=0.01),)
+    assert "imperfections" in derive_effects(scene_from_specimen(specimen, SOFT, HARD, imperfections=imp))
+    assert "imperfections" not in derive_effects(scene_from_specimen(specimen, SOFT, HARD))
     with pytest.raises(Exception, match="strain"):
         scene_from_specimen(specimen, SOFT, HARD, strain=0.1)
+
+
+def _piece_areas(system):
+    el = system.pieces[0]
+    per_body = len(el.tri) // system.layout.n_soft
+    return el.area.reshape(system.layout.n_soft, per_body).sum(axis=1)
+
+
+def test_fixture_imperfections_scatter_every_disc_and_retrim_the_pieces(specimen):
+    """Radius scatter: every soft body's mesh area follows its scattered radius (a full disc
+    as r², a trimmed piece as the exact area of its scattered disc inside the cavity), the
+    cut pieces stay inside the cavity with their straight edges on the walls, and the hard
+    discs' radii scatter with the stated std; zero scatter is the unscattered specimen."""
+    from granular_cli.fabrication.trimming import disc_box_area
+    from granular_cli.sim.imperfections import apply_imperfections
+
+    res = SceneResolution(rings=6)
+    plain = scene_from_specimen(specimen, SOFT, HARD, resolution=res).model_copy(update={"perturbation_mm": 0.0})
+    s0, x0 = build_system(plain)
+    zero = plain.model_copy(update={"imperfections": (SceneImperfection(kind="radius", scatter=0.0),
+                                                      SceneImperfection(kind="position", scatter=0.0))})
+    np.testing.assert_array_equal(build_system(zero)[1], x0)
+
+    imp = (SceneImperfection(kind="radius", scatter=0.03, seed=4),)
+    sc = plain.model_copy(update={"imperfections": imp})
+    s1, x1 = build_system(sc)
+    W, H = specimen.width_mm, specimen.height_mm
+    # the scattered radii, drawn as the simulator draws them (one draw over full, hard, pieces)
+    full = [d for d in sc.discs if d.kind == "L"]
+    hard = [d for d in sc.discs if d.kind == "S"]
+    c = np.array([(d.x, d.y) for d in full + hard] + [p.centre for p in sc.parts])
+    r0 = np.array([d.radius for d in full + hard] + [p.radius for p in sc.parts])
+    c1, r1 = apply_imperfections(c, r0, imp)
+    nf, nh = len(full), len(hard)
+    pieces = x1[nf * s1.layout.n_mesh: s1.layout.n_soft_nodes]         # trimmed again: inside the walls
+    assert pieces[:, 0].min() > -1e-9 and pieces[:, 0].max() < W + 1e-9
+    assert pieces[:, 1].min() > -1e-9 and pieces[:, 1].max() < H + 1e-9
+    to_wall = np.minimum.reduce([pieces[:, 0], W - pieces[:, 0], pieces[:, 1], H - pieces[:, 1]])
+    on_wall = (to_wall < 1e-9).reshape(len(sc.parts), s1.layout.n_mesh).sum(axis=1)
+    assert on_wall.min() >= 2                                           # every cut still a straight edge on a wall
+    np.testing.assert_allclose(s1.layout.hard_radii, r1[nf:nf + nh], rtol=1e-15)
+    assert 0.015 < np.std(r1 / r0 - 1.0) < 0.045                      # 111 draws of std 0.03: ±50 % is > 4σ
+    ratio = _piece_areas(s1) / _piece_areas(s0)
+    # full discs: area ∝ r² exactly (the same mesh scaled)
+    np.testing.assert_allclose(ratio[:nf], (r1[:nf] / r0[:nf]) ** 2, rtol=1e-9)
+    # trimmed pieces: the exact area of the scattered disc in the cavity, within the
+    # 36-gon's chordal error (≤ 0.6 %, as for the unscattered pieces above)
+    box = (0.0, 0.0, W, H)
+    exact = disc_box_area(c1[nf + nh:], r1[nf + nh:], box) / disc_box_area(c[nf + nh:], r0[nf + nh:], box)
+    np.testing.assert_allclose(ratio[nf:], exact, rtol=0.006)
+    assert np.abs(ratio[nf:] - 1.0).max() > 0.02                       # the pieces did change
+
+
+def test_fixture_with_imperfections_runs_clean(specimen):
+    """Radius and position scatter in the fixture: no NaN, energy non-increasing within every
+    increment, every increment converged."""
+    imp = (SceneImperfection(kind="radius", scatter=0.01, seed=1),
+           SceneImperfection(kind="position", scatter=0.05, seed=2))
+    sc = scene_from_specimen(make_specimen(make_design(), (2, 1)), SOFT, HARD, strain=-0.03, d_strain=0.01,
+                             resolution=SceneResolution(rings=3, max_iterations=200), imperfections=imp)
+    r = simulate(sc)
+    assert "imperfections" in r.effects
+    assert r.converged.all() and np.all(np.isfinite(r.stress_MPa))
+    for hist in r.energy_histories:
+        for h in hist:
+            assert np.all(np.diff(h) <= 1e-12 * max(1.0, abs(h[0])))
 
 
 def test_walls_derivatives_and_plate_stress_match_finite_differences():
