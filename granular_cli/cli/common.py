@@ -39,6 +39,17 @@ def console():
     return Console()
 
 
+def progress_bar(label: str, detail: bool = False):
+    """A transient progress bar on stderr (stdout stays clean for --json); with ``detail``
+    a column shows each task's ``description`` as it is updated."""
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    cols = [TextColumn(label), BarColumn(), TextColumn("{task.percentage:>3.0f}%"), TimeElapsedColumn()]
+    if detail:
+        cols.append(TextColumn("{task.description}"))
+    return Progress(*cols, console=err_console(), transient=True)
+
+
 def err_console():
     from rich.console import Console
 

@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from .common import console, print_json
+from .common import console, print_json, progress_bar
 
 __all__ = ["register"]
 
@@ -36,7 +36,9 @@ def simulate(
         check_writable(animate, force=force)
     if frames is not None and frames.exists() and not force and any(frames.glob("frame_*.png")):
         raise InputError(f"--frames {str(frames)!r} already holds frames; pass --force to overwrite them")
-    result = run(sc)
+    with progress_bar(f"simulate {scene_file.name}", detail=True) as bar:
+        task = bar.add_task("", total=1.0)
+        result = run(sc, progress=lambda f, text: bar.update(task, completed=f, description=text))
     written = []
     if animate is not None:
         import io

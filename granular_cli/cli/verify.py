@@ -8,23 +8,16 @@ from typing import Optional
 import typer
 
 from ..errors import InputError, SolverError
-from .common import check_finite, console, err_console, print_json
+from .common import check_finite, console, print_json, progress_bar
 
 __all__ = ["register"]
-
-
-def _progress(label: str):
-    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-
-    return Progress(TextColumn(label), BarColumn(), TextColumn("{task.percentage:>3.0f}%"), TimeElapsedColumn(),
-                    console=err_console(), transient=True)
 
 
 def _run_deck(deck: Path, timeout: float, threads: int, json_out: bool):
     from ..decks import read_meta, run_deck
 
     read_meta(deck)  # a missing or foreign file fails here, before the progress display starts
-    with _progress(f"ccx {deck.name}") as bar:
+    with progress_bar(f"ccx {deck.name}") as bar:
         task = bar.add_task("ccx", total=1.0)
         res = run_deck(deck, timeout_s=timeout, threads=threads, progress=lambda f: bar.update(task, completed=f))
     if json_out:
@@ -75,7 +68,7 @@ def _refine(design_path: Path, sizes: str, cells: str, strain: float, timeout: f
         from ..files import check_writable
 
         check_writable(plot, force=force)
-    with _progress("mesh refinement") as bar:
+    with progress_bar("mesh refinement") as bar:
         task = bar.add_task("refine", total=float(len(hs)))
         study = refinement_study(design, hs, cells=parse_cells(cells), strain=strain, timeout_s=timeout,
                                  threads=threads, progress=lambda f: bar.update(task, completed=f))

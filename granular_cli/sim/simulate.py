@@ -248,8 +248,10 @@ def _predict(x: np.ndarray, F_old: np.ndarray, F_new: np.ndarray, d_eps: float, 
     return xp if velocity is None else xp + velocity * d_eps
 
 
-def simulate(scene: Scene) -> Result:
-    """Run ``scene`` along its strain path; see the module docstring."""
+def simulate(scene: Scene, progress=None) -> Result:
+    """Run ``scene`` along its strain path; see the module docstring.  ``progress(fraction,
+    text)``, if given, is called after every increment (fraction of the increments done; text
+    e.g. "ε = -0.050, 34 iterations")."""
     t_start = time.perf_counter()
     effects = derive_effects(scene)
     system, x = build_system(scene)
@@ -270,7 +272,8 @@ def simulate(scene: Scene) -> Result:
     F_prev, eps_prev = np.eye(2), 0.0
     velocity = None          # non-affine part of dx/dε from the last converged increment
     warnings = []
-    for k, eps in enumerate(strain_schedule(scene.loading.path, scene.loading.d_strain)):
+    schedule = strain_schedule(scene.loading.path, scene.loading.d_strain)
+    for k, eps in enumerate(schedule):
         sub = [eps]
         x_base, F_base, eps_base = x, F_prev, eps_prev
         done_ok = True
@@ -323,6 +326,9 @@ def simulate(scene: Scene) -> Result:
         out["hist"].append(tuple(hist_all))
         if (k + 1) % scene.snapshot_every == 0:
             frames.append((eps, x.copy(), F_prev.copy()))
+        if progress is not None:
+            progress((k + 1) / len(schedule), f"ε = {eps:.3f}, {its_total} iterations"
+                     + ("" if done_ok else ", not converged"))
     if frames[-1][0] != out["strain"][-1]:
         frames.append((out["strain"][-1], x.copy(), F_prev.copy()))
     return Result(

@@ -17,7 +17,7 @@ from granular_cli.fabrication import make_specimen
 from granular_cli.geometry.design import make_design
 from granular_cli.geometry.loading import applied_gradient
 from granular_cli.materials import shipped_material, uniaxial_plane_stress
-from granular_cli.sim import (UnsupportedEffectError, build_system, derive_effects, scene_from_specimen,
+from granular_cli.sim import (build_system, derive_effects, scene_from_specimen,
                               scene_material, simulate)
 from granular_cli.sim.effects import small_strain_modulus
 from granular_cli.sim.fixture_space import FixtureSpace

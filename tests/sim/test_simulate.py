@@ -106,6 +106,14 @@ def test_unloading_and_imperfections_run_clean():
     assert r.strain[-1] == pytest.approx(0.0) and abs(r.stress_MPa[-1]) < 0.01 * abs(r.stress_MPa.min())
 
 
+def test_progress_is_reported_after_every_increment():
+    seen = []
+    r = simulate(paper_scene(strain=-0.04, d_strain=0.01), progress=lambda f, text: seen.append((f, text)))
+    assert [f for f, _ in seen] == pytest.approx([0.25, 0.5, 0.75, 1.0])
+    assert [t.split(",")[0] for _, t in seen] == [f"ε = {e:.3f}" for e in r.strain]
+    assert all(f"{int(n)} iterations" in t for (_, t), n in zip(seen, r.iterations))
+
+
 def test_unperturbed_supercell_follows_the_primitive_cell():
     """A 2×2 supercell of a periodic solution is the same solution: without the seeded jitter the
     2×2 cell's σ_eng(ε) equals the 1×1 cell's (to the Newton tolerance; 1e-3 relative leaves room
