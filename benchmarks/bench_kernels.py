@@ -8,6 +8,10 @@ Run:  python benchmarks/bench_kernels.py [--repeat 50]
    ε = −0.05 and damped by 1e-4 of its diagonal: SuperLU's LU (minimum degree on AᵀA + A,
    the solver's former settings) against qdldl's LDLᵀ, a full factorisation and a numeric
    refactor on the same pattern.
+3. The element loop on the specimen's soft pieces (4 rings, 4320 triangles) alternating
+   between two states 0.01 mm apart (as the line search's trial points do): λ3's Newton
+   started from the last evaluation's λ3 moved along its linearisation (the simulator's)
+   against the last λ3 alone (the linearisation cleared before every call).
 Each figure is the mean of ``--repeat`` calls after a warm-up (time.perf_counter).
 """
 
@@ -74,6 +78,22 @@ def main() -> None:
     numeric = _ms(lambda: s.update(U, upper=True), max(a.repeat // 5, 3))
     print(f"factorisation, specimen {A.shape[0]} unknowns, {A.nnz} entries: SuperLU {lu:.2f} ms, "
           f"qdldl {full:.2f} ms full, {numeric:.2f} ms numeric refactor")
+
+    el = system.pieces[0]
+    pair = (y, y + 0.01 * np.random.default_rng(1).standard_normal(y.shape))
+    for order in (1, 2):
+        flip = [0]
+
+        def call(clear: bool):
+            flip[0] ^= 1
+            if clear:
+                el._l3_lin[:] = 0.0                     # no linearisation: start from the last λ3
+            el.evaluate(pair[flip[0]], Fs, order)
+
+        warm = _ms(lambda: call(False), a.repeat)
+        plain = _ms(lambda: call(True), a.repeat)
+        print(f"element loop, specimen {len(el.tri)} triangles, order {order}, states 0.01 mm apart: "
+              f"linearised λ3 start {warm:.3f} ms, last λ3 {plain:.3f} ms ({plain / warm:.2f}x)")
 
 
 if __name__ == "__main__":

@@ -50,6 +50,7 @@ class SoftElasticity:
         self._rows, self._cols, _ = block_triplets(self.dofs, np.zeros((len(tri), 6, 6)))   # fixed connectivity
         self._dof_flat = self.dofs.ravel()
         self._l3 = None
+        self._l3_lin = None           # (m, 4) the compiled loop's λ3 linearisation (kernels.element_loop)
 
     def deformation(self, x: np.ndarray) -> np.ndarray:
         """(m, 2, 2) element deformation gradients for positions x (n_points, 2)."""
@@ -57,12 +58,14 @@ class SoftElasticity:
 
     def evaluate(self, x: np.ndarray, F_bar: np.ndarray, order: int = 2) -> Evaluation:
         """The compiled element loop (``kernels.element_loop``)."""
-        if self._l3 is None:
-            self._l3 = np.ones(len(self.tri))
+        if self._l3 is None or self._l3_lin is None:
+            self._l3 = np.ones(len(self.tri)) if self._l3 is None else self._l3
+            self._l3_lin = np.zeros((len(self.tri), 4))       # no linearisation yet
         c, E = self.material._table
         U0 = 3.0 * (self.material.C10 + self.material.C01)               # U's monomials at F = I
         energy, grad, K, jmin = element_loop(np.ascontiguousarray(x, dtype=float), self.tri, self.dN, self.area, c, E,
-                                             U0, self.material.D1, self._l3, order, _L3_TOL, _L3_MAXIT, self.n_dof)
+                                             U0, self.material.D1, self._l3, self._l3_lin, order, _L3_TOL, _L3_MAXIT,
+                                             self.n_dof)
         if jmin <= 0.0:
             raise FloatingPointError(f"element inverted: det F = {jmin:.3g} ≤ 0")
         hess = (self._rows, self._cols, K.reshape(-1)) if order >= 2 else None
@@ -73,7 +76,7 @@ class SoftElasticity:
         reference the compiled loop is tested against."""
         F = self.deformation(x)
         W, P, A, l3 = self.material.response(F, order=order, l0=self._l3)
-        self._l3 = l3
+        self._l3, self._l3_lin = l3, None
         energy = float(self.area @ W)
         ge = np.matmul(self.BT_area, P.reshape(-1, 4, 1))[..., 0]          # (m, 6)
         grad = np.bincount(self._dof_flat, weights=ge.ravel(), minlength=self.n_dof)

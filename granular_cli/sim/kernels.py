@@ -19,14 +19,19 @@ __all__ = ["element_loop"]
 
 
 @njit(cache=True, fastmath=False)
-def element_loop(x, tri, dN, area, coef, expo, U0, D1, l3, order, l_tol, l_maxit, n_dof):
+def element_loop(x, tri, dN, area, coef, expo, U0, D1, l3, l3_lin, order, l_tol, l_maxit, n_dof):
     """Energy, gradient (n_dof,), element stiffness blocks (m, 36) (order 2; else (0, 36))
     and the smallest det F of the plane-stress Mooney–Rivlin triangles.
 
     x (n_points, 2); tri (m, 3); dN (m, 3, 2); area (m,); coef (k,), expo (k, 3): the
-    monomials c a^p j^q l^r of U, U0 their value at F = I (3 (C10 + C01)); D1 (1/MPa); l3 (m,): λ3 of the last evaluation, the
-    Newton start, overwritten with the new λ3.  On an inverted element (det F ≤ 0) the
-    loop stops and returns that det F as the smallest; the caller raises."""
+    monomials c a^p j^q l^r of U, U0 their value at F = I (3 (C10 + C01)); D1 (1/MPa); l3 (m,): λ3 of the last evaluation,
+    overwritten with the new λ3; l3_lin (m, 4): that evaluation's (a, j, ∂λ3/∂a, ∂λ3/∂j)
+    (a ≤ 0: none yet), overwritten too.  The λ3 Newton starts from the last λ3 moved along
+    its derivatives (implicit function theorem on ∂U/∂λ3 = 0) — error second order in the
+    change of (a, j) — and stops on a residual below l_tol or a step below 1e-10 λ3 (the
+    error after it is of the order of its square): one or two iterations instead of three
+    or four, the bulk of the loop's cost.  On an inverted element (det F ≤ 0) the loop
+    stops and returns that det F as the smallest; the caller raises."""
     m = tri.shape[0]
     nk = coef.shape[0]
     k2 = 2.0 / D1
@@ -56,32 +61,62 @@ def element_loop(x, tri, dN, area, coef, expo, U0, D1, l3, order, l_tol, l_maxit
         # λ3: Newton on ∂U/∂l = 0 from the last λ3
         la, lj = np.log(aa), np.log(jj)
         l = l3[e] if l3[e] > 0.0 else 1.0
+        if l3_lin[e, 0] > 0.0:
+            guess = l + l3_lin[e, 2] * (aa - l3_lin[e, 0]) + l3_lin[e, 3] * (jj - l3_lin[e, 1])
+            if 0.5 * l < guess < 2.0 * l:
+                l = guess
+        l_at = -1.0                            # the λ3 at which mono holds the monomials
         for _ in range(l_maxit):
-            g = k2 * (jj * l - 1.0) * jj
-            h = k2 * jj * jj
             ll = np.log(l)
+            sr = srr = 0.0
             for k in range(nk):
                 r = expo[k, 2]
                 t = coef[k] * np.exp(expo[k, 0] * la + expo[k, 1] * lj + r * ll)
-                g += r * t / l
-                h += r * (r - 1.0) * t / (l * l)
-            l_new = l - g / h
+                mono[k] = t
+                sr += r * t
+                srr += r * (r - 1.0) * t
+            l_at = l
+            il = 1.0 / l
+            g = k2 * (jj * l - 1.0) * jj + sr * il
+            h = k2 * jj * jj + srr * il * il
+            step = g / h
+            l_new = l - step
             l = l_new if l_new > 0.1 * l else 0.5 * l
-            if abs(g) < l_tol:
+            if abs(g) < l_tol or abs(step) < 1e-10 * l:
                 break
         l3[e] = l
         # U and its derivatives in (a, j, l)
-        ll = np.log(l)
+        # the monomials at the final λ3: from the last Newton evaluation when the last step
+        # was below 1e-8 λ3 (m_k (λ/λ_at)^r to first order: the error, r² δ²/2, is below
+        # an ulp), else afresh
+        rel = (l - l_at) / l_at
+        fresh = abs(rel) >= 1e-8
+        ll = np.log(l) if fresh else 0.0
+        ia, ij, il = 1.0 / aa, 1.0 / jj, 1.0 / l
         U = -U0
-        ga = gj = 0.0
+        sp = sq = spp = spq = sqq = spr = sqr = srr = 0.0      # Σ_k (exponent products) m_k
         for k in range(nk):
-            mono[k] = coef[k] * np.exp(expo[k, 0] * la + expo[k, 1] * lj + expo[k, 2] * ll)
-            U += mono[k]
-            ga += expo[k, 0] * mono[k] / aa
-            gj += expo[k, 1] * mono[k] / jj
+            p_, q_, r_ = expo[k, 0], expo[k, 1], expo[k, 2]
+            mk = coef[k] * np.exp(p_ * la + q_ * lj + r_ * ll) if fresh else mono[k] * (1.0 + r_ * rel)
+            U += mk
+            sp += p_ * mk
+            sq += q_ * mk
+            spp += p_ * (p_ - 1.0) * mk
+            spq += p_ * q_ * mk
+            sqq += q_ * (q_ - 1.0) * mk
+            spr += p_ * r_ * mk
+            sqr += q_ * r_ * mk
+            srr += r_ * (r_ - 1.0) * mk
         s = jj * l - 1.0
         U += s * s / D1
-        gj += k2 * s * l
+        ga = sp * ia
+        gj = sq * ij + k2 * s * l
+        # ∂λ3/∂(a, j) = −(U_al, U_jl)/U_ll at the new λ3: the next evaluation's start
+        Hal = spr * ia * il
+        Hjl = sqr * ij * il + k2 * (2.0 * jj * l - 1.0)
+        Hll = srr * il * il + k2 * jj * jj
+        l3_lin[e, 0], l3_lin[e, 1] = aa, jj
+        l3_lin[e, 2], l3_lin[e, 3] = -Hal / Hll, -Hjl / Hll
         energy += area[e] * U
         cof[0], cof[1], cof[2], cof[3] = F[3], -F[2], -F[1], F[0]
         # P = 2 W_a F + W_j cof F;  ∂W_e/∂x_a = A_e P ∇N_a
@@ -94,19 +129,9 @@ def element_loop(x, tri, dN, area, coef, expo, U0, D1, l3, order, l_tol, l_maxit
                 grad[2 * p + i] += area[e] * gi
         if order < 2:
             continue
-        Haa = Haj = Hal = Hjj = Hjl = Hll = 0.0
-        for k in range(nk):
-            p_, q_, r_ = expo[k, 0], expo[k, 1], expo[k, 2]
-            mk = mono[k]
-            Haa += p_ * (p_ - 1.0) * mk / (aa * aa)
-            Haj += p_ * q_ * mk / (aa * jj)
-            Hal += p_ * r_ * mk / (aa * l)
-            Hjj += q_ * (q_ - 1.0) * mk / (jj * jj)
-            Hjl += q_ * r_ * mk / (jj * l)
-            Hll += r_ * (r_ - 1.0) * mk / (l * l)
-        Hjj += k2 * l * l
-        Hll += k2 * jj * jj
-        Hjl += k2 * (2.0 * jj * l - 1.0)
+        Haa = spp * ia * ia                      # (Hal, Hjl, Hll: above)
+        Haj = spq * ia * ij
+        Hjj = sqq * ij * ij + k2 * l * l
         Waa = Haa - Hal * Hal / Hll
         Waj = Haj - Hal * Hjl / Hll
         Wjj = Hjj - Hjl * Hjl / Hll

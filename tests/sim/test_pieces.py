@@ -100,6 +100,28 @@ def test_compiled_element_loop_is_the_numpy_model(strain, noise, seed, order):
         assert a.hess is None and b.hess is None
 
 
+@settings(max_examples=25, deadline=None)
+@given(strain=st.floats(-0.45, 0.1), jump=st.floats(0.0, 0.05), seed=st.integers(0, 2**16))
+def test_compiled_element_loop_warm_started_elsewhere_is_the_numpy_model(strain, jump, seed):
+    """The loop starts λ3 from the last evaluation moved along its linearisation and stops
+    on a step below 1e-10 λ3 (kernels.element_loop): evaluated first at another state — a
+    line-search trial a jump away, or the other side of an increment — and then at x, it
+    still gives the reference's energy, gradient and stiffness at x to 1e-10 relative."""
+    system, x0, _ = _crowded_state()
+    el = system.pieces[0]
+    F = applied_gradient(30.0, strain)
+    x = x0 @ F.T
+    y = x + jump * np.random.default_rng(seed).standard_normal(x0.shape)
+    el._l3 = None
+    el.evaluate(y, F, 2)                                 # warm: λ3 and its linearisation from y
+    a = el.evaluate(x, F, 2)
+    el._l3 = None
+    b = el.reference_evaluate(x, F, 2)
+    assert a.energy == pytest.approx(b.energy, rel=1e-10)
+    assert np.abs(a.grad - b.grad).max() <= 1e-10 * np.abs(b.grad).max()
+    assert np.abs(a.hess[2] - b.hess[2]).max() <= 1e-10 * np.abs(b.hess[2]).max()
+
+
 def test_compiled_element_loop_reports_an_inverted_element():
     system, x, F = _crowded_state()
     el = system.pieces[0]
