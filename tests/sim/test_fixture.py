@@ -325,6 +325,28 @@ def test_paper_specimen_to_modest_strain_converges(specimen, mu):
     assert r.order_parameter[0] == 0.0                                  # P8': no hard partners at the start
 
 
+@pytest.mark.slow
+def test_paper_specimen_to_minus_0_3_is_stable_and_stiffens(specimen):
+    """Issue 7's stability list on the 111-part specimen (4 rings, the paper's μ = 0.1, ≈ 20 s):
+    to ε = −0.3, every increment converged, no NaN, never tensile, no hard disc through another
+    (the penalty's penetration grows with the load: ≈ 0.01 mm at −0.3, 0.2 % of 2r), the energy
+    non-increasing within every increment; and the paper's σ–ε shape at the coarse points —
+    monotonic and stiffening: the tangent over the last 0.05 of strain (after the hard discs
+    pair up) at least 3× that over −0.05…−0.10 (measured ≈ 6×)."""
+    res = SceneResolution(rings=4, max_iterations=200)
+    r = simulate(scene_from_specimen(specimen, SOFT, HARD, strain=-0.3, mu=0.1, mu_wall=0.1, resolution=res))
+    assert r.converged.all(), r.strain[~r.converged]
+    assert np.all(np.isfinite(r.stress_MPa)) and np.all(r.stress_MPa <= 1e-9)
+    assert np.all(r.min_hard_gap_mm > -0.01 * 4.8)
+    for hist in r.energy_histories:
+        for e in hist:
+            assert np.all(np.diff(e) <= 1e-12 * max(1.0, abs(e[0])))
+    s = {round(float(e), 3): float(v) for e, v in zip(r.strain, r.stress_MPa)}
+    assert s[-0.3] < s[-0.2] < s[-0.1] < s[-0.05] <= 0.0
+    assert (s[-0.25] - s[-0.3]) > 3.0 * (s[-0.05] - s[-0.1])
+    assert r.order_parameter[-1] > 0.5                                  # the hard discs have paired up
+
+
 @pytest.mark.parametrize("content", [None, "{not json", '{"model": "cell", "strain": [-0.1], "stress_MPa": [-0.1], '
                                      '"wall_s": 1}', '{"model": "full", "strain": [-0.01], "stress_MPa": [-0.01], '
                                      '"wall_s": 1, "hold_strain": -0.01}'])
