@@ -16,7 +16,8 @@ def simulate(
     scene_file: Path = typer.Argument(..., help="A scene document (granular scene DESIGN|SPECIMEN -o scene.json)."),
     json_out: bool = typer.Option(False, "--json", help="Print one JSON document (effects, strain, stress_MPa, "
                                                         "transformed, order_parameter, ...)."),
-    frames: Optional[Path] = typer.Option(None, "--frames", help="Write PNG snapshots into this folder."),
+    frames: Optional[Path] = typer.Option(None, "--frames", help="Write snapshots into this folder."),
+    frame_format: str = typer.Option("png", "--frame-format", help="Snapshot format: png or svg."),
     animate: Optional[Path] = typer.Option(None, "--animate", help="Write an animated GIF of the snapshots."),
     force: bool = typer.Option(False, "--force", help="Overwrite existing frames / GIF."),
 ):
@@ -29,12 +30,14 @@ def simulate(
     from ..files import check_writable, ensure_dir, write_bytes
     from ..sim import simulate as run
 
+    if frame_format not in ("png", "svg"):
+        raise InputError(f"--frame-format = {frame_format!r}; valid: png, svg")
     sc = load_document(scene_file, expect=("scene",))
     if animate is not None:
         if animate.suffix.lower() != ".gif":
             raise InputError(f"--animate {str(animate)!r}: the animation is a .gif file")
         check_writable(animate, force=force)
-    if frames is not None and frames.exists() and not force and any(frames.glob("frame_*.png")):
+    if frames is not None and frames.exists() and not force and any(frames.glob(f"frame_*.{frame_format}")):
         raise InputError(f"--frames {str(frames)!r} already holds frames; pass --force to overwrite them")
     with progress_bar(f"simulate {scene_file.name}", detail=True) as bar:
         task = bar.add_task("", total=1.0)
@@ -53,12 +56,12 @@ def simulate(
         images[0].save(buf, format="GIF", save_all=True, append_images=images[1:], duration=400, loop=0)
         write_bytes(animate, buf.getvalue(), force=force)
     if frames is not None:
-        from ..sim.snapshots import snapshot_png
+        from ..sim.snapshots import snapshot
 
         ensure_dir(frames)
         for i in range(len(result.frames)):
-            path = frames / f"frame_{i:03d}.png"
-            write_bytes(path, snapshot_png(result, i), force=force)
+            path = frames / f"frame_{i:03d}.{frame_format}"
+            write_bytes(path, snapshot(result, i, frame_format), force=force)
             written.append(str(path))
     if json_out:
         out = result.to_dict()

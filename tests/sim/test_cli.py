@@ -16,6 +16,12 @@ def test_scene_then_simulate_json(cli, tmp_path):
     assert out["effects"][:2] == ["contact", "soft-hyperelastic"]
     assert out["transformed"] is True and out["stress_MPa"][-1] < 0
     assert (tmp_path / "frames" / "frame_000.png").read_bytes()[:4] == b"\x89PNG"
+    r = cli("simulate", s, "--frames", tmp_path / "svg", "--frame-format", "svg", "--json")
+    assert r.returncode == 0, r.stderr
+    svg = sorted((tmp_path / "svg").glob("frame_*.svg"))
+    assert len(svg) == len(json.loads(r.stdout)["frames"]) > 1 and b"<svg" in svg[-1].read_bytes()[:2000]
+    r = cli("simulate", s, "--frames", tmp_path / "bad", "--frame-format", "jpg")
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "jpg" in r.stderr and not (tmp_path / "bad").exists()
 
 
 def test_bad_input_exits_2_with_one_line(cli, tmp_path):
