@@ -61,6 +61,7 @@ class SoftElasticity:
         if self._l3 is None or self._l3_lin is None:
             self._l3 = np.ones(len(self.tri)) if self._l3 is None else self._l3
             self._l3_lin = np.zeros((len(self.tri), 4))       # no linearisation yet
+        assert len(self._l3) == len(self.tri) and self._l3_lin.shape == (len(self.tri), 4)
         c, E = self.material._table
         U0 = 3.0 * (self.material.C10 + self.material.C01)               # U's monomials at F = I
         energy, grad, K, jmin = element_loop(np.ascontiguousarray(x, dtype=float), self.tri, self.dN, self.area, c, E,

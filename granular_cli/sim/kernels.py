@@ -60,11 +60,14 @@ def element_loop(x, tri, dN, area, coef, expo, U0, D1, l3, l3_lin, order, l_tol,
             return energy, grad, K, jmin
         # λ3: Newton on ∂U/∂l = 0 from the last λ3
         la, lj = np.log(aa), np.log(jj)
-        l = l3[e] if l3[e] > 0.0 else 1.0
+        # the start: the last λ3 moved along its linearisation, if the volume ratio j·λ3 it
+        # gives is within 2× of 1 (U's bulk term keeps it near 1); else λ3 = 1/j (j λ3 = 1) —
+        # a λ3 left by a nearly flat element of a rejected trial (≈ 1e18) is never a start
+        l = l3[e]
         if l3_lin[e, 0] > 0.0:
-            guess = l + l3_lin[e, 2] * (aa - l3_lin[e, 0]) + l3_lin[e, 3] * (jj - l3_lin[e, 1])
-            if 0.5 * l < guess < 2.0 * l:
-                l = guess
+            l = l + l3_lin[e, 2] * (aa - l3_lin[e, 0]) + l3_lin[e, 3] * (jj - l3_lin[e, 1])
+        if not 0.5 < jj * l < 2.0:
+            l = 1.0 / jj
         l_at = -1.0                            # the λ3 at which mono holds the monomials
         for _ in range(l_maxit):
             ll = np.log(l)

@@ -100,6 +100,51 @@ def test_compiled_element_loop_is_the_numpy_model(strain, noise, seed, order):
         assert a.hess is None and b.hess is None
 
 
+def test_element_loop_linearisation_of_lambda3_is_its_derivative():
+    """l3_lin's ∂λ3/∂a, ∂λ3/∂j are the derivatives of the converged λ3 (implicit function
+    theorem): after a small change of the positions (λ3 moves by up to ≈ 1e-4) the new λ3
+    equals the linear prediction to second order — within 10 × the change squared (measured
+    ≈ 1.3e-8 against a change of 1.1e-4), and so within 1 % of the change: a wrong derivative
+    would leave an error of the order of the change itself."""
+    system, x, F = _crowded_state()
+    el = system.pieces[0]
+    el._l3 = None
+    el.evaluate(x, F, 1)
+    l0, lin = el._l3.copy(), el._l3_lin.copy()
+    y = x + 1e-5 * np.random.default_rng(3).standard_normal(x.shape)
+    el.evaluate(y, F, 1)
+    Fe = el.deformation(y).reshape(-1, 4)
+    a, j = (Fe**2).sum(axis=1), Fe[:, 0] * Fe[:, 3] - Fe[:, 1] * Fe[:, 2]
+    predicted = l0 + lin[:, 2] * (a - lin[:, 0]) + lin[:, 3] * (j - lin[:, 1])
+    change = np.abs(el._l3 - l0)
+    assert change.max() > 1e-9                                        # the step moved λ3
+    err = np.abs(el._l3 - predicted).max()
+    assert err <= 10.0 * change.max() ** 2 and err <= 1e-2 * change.max()
+
+
+def test_element_loop_recovers_from_a_nearly_flat_trial():
+    """A rejected line-search trial that flattens an element (det F → 0⁺, λ3 → 1e18) must not
+    poison the next start: evaluated at such a trial and then back at a good state, the loop
+    gives the numpy model's values there (1e-10)."""
+    system, x, F = _crowded_state()
+    el = system.pieces[0]
+    L = system.layout
+    idx = L.body_nodes(L.n_soft // 2)
+    y = x.copy()
+    y[idx[1]] = y[idx[0]] + 10.0 * (y[idx[2]] - y[idx[0]])          # stretches its triangles flat or inside out
+    el._l3 = None
+    el.evaluate(x, F, 2)
+    try:
+        el.evaluate(y, F, 2)
+    except FloatingPointError:
+        pass
+    a = el.evaluate(x, F, 2)
+    el._l3 = None
+    b = el.reference_evaluate(x, F, 2)
+    assert a.energy == pytest.approx(b.energy, rel=1e-10)
+    assert np.abs(a.grad - b.grad).max() <= 1e-10 * np.abs(b.grad).max()
+
+
 @settings(max_examples=25, deadline=None)
 @given(strain=st.floats(-0.45, 0.1), jump=st.floats(0.0, 0.05), seed=st.integers(0, 2**16))
 def test_compiled_element_loop_warm_started_elsewhere_is_the_numpy_model(strain, jump, seed):
