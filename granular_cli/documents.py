@@ -218,7 +218,7 @@ class SceneImperfection(BaseModel):
 
     kind: Literal["radius", "position"]
     scatter: float = Field(ge=0)
-    seed: int = 0
+    seed: int = Field(default=0, ge=0)
 
 
 class SceneLoading(BaseModel):
@@ -293,7 +293,7 @@ class Scene(Document):
     loading: SceneLoading
     resolution: SceneResolution = SceneResolution()
     imperfections: tuple[SceneImperfection, ...] = ()
-    seed: int = 0
+    seed: int = Field(default=0, ge=0)
     perturbation_mm: float = Field(default=1e-3, ge=0, description="seeded rigid jitter of every body (breaks symmetric starts)")
     snapshot_every: int = Field(default=5, ge=1)
 

@@ -101,6 +101,8 @@ def _imperfections(doc, radius_scatter: float, position_scatter: float, seed: in
     from ..documents import SceneImperfection
     from ..errors import InputError
 
+    if seed < 0:
+        raise InputError(f"--seed = {seed}; valid: an integer ≥ 0")
     check_finite("--radius-scatter", radius_scatter, valid=f"0 ≤ s ≤ {MAX_RADIUS_SCATTER:g}")
     check_finite("--position-scatter", position_scatter, valid="0 ≤ s mm")
     if not 0.0 <= radius_scatter <= MAX_RADIUS_SCATTER:
@@ -114,7 +116,7 @@ def _imperfections(doc, radius_scatter: float, position_scatter: float, seed: in
     if radius_scatter > 0:
         out.append(SceneImperfection(kind="radius", scatter=radius_scatter, seed=seed))
     if position_scatter > 0:
-        out.append(SceneImperfection(kind="position", scatter=position_scatter, seed=seed + 1))
+        out.append(SceneImperfection(kind="position", scatter=position_scatter, seed=seed))
     return tuple(out)
 
 

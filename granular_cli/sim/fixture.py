@@ -15,7 +15,6 @@ import numpy as np
 from ..documents import Scene
 from ..errors import InputError
 from ..fabrication.trimming import disc_box_area, overhangs, piece_outline
-from ..tolerances import SLIVER_MM
 from .effects import has_friction, soft_shear_modulus
 from .friction import Friction
 from .elasticity import SoftElasticity
@@ -30,41 +29,81 @@ from .soft_contact import NodeSegmentContact
 from .system import System, step_limit
 from .walls import Walls
 
-__all__ = ["build_fixture_system"]
+__all__ = ["build_fixture_system", "scattered_bodies", "TRIM_FRACTION"]
+
+
+#: a scattered soft disc that crosses a wall by more than this fraction of the boundary node
+#: spacing h is trimmed there; by less, it is kept whole and moved in to touch the wall (a cut
+#: that shallow would leave a sliver edge in the mesh)
+TRIM_FRACTION = 0.05
+
+
+def scattered_bodies(scene: Scene, n_rings: int):
+    """The scene's soft bodies and hard discs after its imperfections, before meshing:
+    (soft: list of (centre (2,), radius, outline or None — None for a whole disc), hard
+    centres (n, 2), hard radii (n,)), soft in the scene's order (full discs, then parts).
+
+    With ``scene.imperfections`` every disc — soft, hard, and the uncut disc of every
+    trimmed piece — is scattered as a unit cell's (``apply_imperfections``: one draw over
+    all of them, full soft discs first, then hard discs, then the pieces).  A soft disc the
+    scatter carries across a wall by more than ``TRIM_FRACTION`` of the node spacing is
+    trimmed there (``fabrication.trimming.piece_outline``: straight edges on the walls, as a
+    part printed from the scattered disc and laid in the fixture would be) — a trimmed piece
+    is trimmed again from its scattered disc, a full disc pushed into a wall becomes a piece;
+    one crossing by less, or clear of every wall, is a whole disc moved in to touch the wall.
+    Hard discs are never trimmed: one carried across a wall is moved in to touch it.  A
+    piece left with under 5 % of its disc in the cavity is an ``InputError``."""
+    full = [d for d in scene.discs if d.kind == "L"]
+    hard = [d for d in scene.discs if d.kind == "S"]
+    if not scene.imperfections:
+        soft = [(np.array([d.x, d.y]), d.radius, None) for d in full]
+        soft += [(np.asarray(p.centre, dtype=float), p.radius, p.outline) for p in scene.parts]
+        return (soft, np.array([(d.x, d.y) for d in hard], dtype=float).reshape(-1, 2),
+                np.array([d.radius for d in hard], dtype=float))
+    c = np.array([(d.x, d.y) for d in full + hard] + [p.centre for p in scene.parts], dtype=float).reshape(-1, 2)
+    r = np.array([d.radius for d in full + hard] + [p.radius for p in scene.parts], dtype=float)
+    c, r = apply_imperfections(c, r, scene.imperfections)
+    W0, H0 = float(scene.a1[0]), float(scene.a2[1])
+    box = (0.0, 0.0, W0, H0)
+    radii = [d.radius for d in full] + [p.radius for p in scene.parts]
+    h = 2.0 * np.pi * float(np.mean(radii)) / (6 * n_rings) if radii else 1.0
+    n_full, n_hard = len(full), len(hard)
+    soft_idx = list(range(n_full)) + list(range(n_full + n_hard, len(r)))
+    soft = []
+    for k, idx in enumerate(soft_idx):
+        ck, rk = c[idx], float(r[idx])
+        over = overhangs(ck[None], np.array([rk]), box)[0]
+        if over.max() <= TRIM_FRACTION * h:
+            soft.append((_inside(ck, rk, over), rk, None))
+            continue
+        if disc_box_area(ck[None], np.array([rk]), box)[0] < 0.05 * np.pi * rk**2:
+            name = f"trimmed part {scene.parts[k - n_full].part}" if k >= n_full else f"soft disc {k}"
+            raise InputError(f"imperfections {[i.model_dump() for i in scene.imperfections]} leave {name} with "
+                             "under 5 % of its disc inside the cavity; valid: a scatter small against the "
+                             "particles (position ≪ r, radius ≪ 1)")
+        soft.append((ck, rk, tuple(piece_outline(ck, rk, box))))
+    hard_c = np.array([_inside(c[n_full + k], float(r[n_full + k]), overhangs(c[n_full + k][None],
+                       r[n_full + k:n_full + k + 1], box)[0]) for k in range(n_hard)]).reshape(-1, 2)
+    return soft, hard_c, r[n_full:n_full + n_hard].copy()
+
+
+def _inside(centre: np.ndarray, radius: float, over: np.ndarray) -> np.ndarray:
+    """The centre moved by its overhangs (x0, x1, y0, y1) back inside the walls."""
+    out = np.array(centre, dtype=float)
+    out[0] += max(over[0], 0.0) - max(over[1], 0.0)
+    out[1] += max(over[2], 0.0) - max(over[3], 0.0)
+    return out
 
 
 def _bodies(scene: Scene, n_rings: int):
     """(soft bodies: list of (n_mesh, 2) node arrays, mm; hard centres (n, 2); hard radii (n,);
-    the unit ring mesh).
-
-    With ``scene.imperfections`` every disc — soft, hard, and the uncut disc of every
-    trimmed piece — is scattered like a unit cell's (``apply_imperfections``, one draw
-    over all of them), and a trimmed piece is trimmed again from its scattered disc
-    (``fabrication.trimming.piece_outline``): its straight edges stay on the walls, as a
-    piece printed from a scattered disc would be; one the scatter moved clear of every
-    wall becomes a full disc."""
+    the unit ring mesh) — ``scattered_bodies`` meshed: whole discs with the ring mesh, trimmed
+    pieces with ``piece_mesh``."""
     unit = disc_mesh(1.0, n_rings)
-    full = [d for d in scene.discs if d.kind == "L"]
-    hard = [d for d in scene.discs if d.kind == "S"]
-    c = np.array([(d.x, d.y) for d in full + hard] + [p.centre for p in scene.parts], dtype=float).reshape(-1, 2)
-    r = np.array([d.radius for d in full + hard] + [p.radius for p in scene.parts], dtype=float)
-    c, r = apply_imperfections(c, r, scene.imperfections)
-    n_full, n_hard = len(full), len(hard)
-    bodies = [c[k] + r[k] * unit.nodes for k in range(n_full)]
-    box = (0.0, 0.0, float(scene.a1[0]), float(scene.a2[1]))
-    for k, p in enumerate(scene.parts):
-        ck, rk = c[n_full + n_hard + k], float(r[n_full + n_hard + k])
-        if not scene.imperfections:
-            bodies.append(piece_mesh(p.outline, p.centre, p.radius, n_rings).nodes)
-        elif np.all(overhangs(ck[None], np.array([rk]), box) <= SLIVER_MM):
-            bodies.append(ck + rk * unit.nodes)                       # scattered clear of the walls
-        elif disc_box_area(ck[None], np.array([rk]), box)[0] < 0.05 * np.pi * rk**2:
-            raise InputError(f"imperfections {[i.model_dump() for i in scene.imperfections]} leave trimmed part "
-                             f"{p.part} with under 5 % of its disc inside the cavity; valid: a scatter small "
-                             "against the particles (position ≪ r, radius ≪ 1)")
-        else:
-            bodies.append(piece_mesh(piece_outline(ck, rk, box), tuple(ck), rk, n_rings).nodes)
-    return bodies, c[n_full:n_full + n_hard], r[n_full:n_full + n_hard], unit
+    soft, hard_c, hard_r = scattered_bodies(scene, n_rings)
+    bodies = [c + r * unit.nodes if outline is None else piece_mesh(outline, tuple(c), r, n_rings).nodes
+              for c, r, outline in soft]
+    return bodies, hard_c, hard_r, unit
 
 
 def build_fixture_system(scene: Scene) -> tuple[System, np.ndarray]:

@@ -1,7 +1,9 @@
 """Imperfections (Monte-Carlo robustness): seeded radius and position scatter.
 
 Applied to the disc list before meshing; radius scatter scales each disc's mesh,
-position scatter moves its centre.  Scatter can create overlaps: the penalty contact
+position scatter moves its centre.  Each kind draws from its own stream,
+``default_rng([seed, 1])`` (radius) or ``[seed, 2]`` (position), independent of the
+scene's jitter and of each other.  Scatter can create overlaps: the penalty contact
 pushes them apart in the first increment.
 """
 
@@ -13,13 +15,17 @@ from ..documents import SceneImperfection
 
 __all__ = ["apply_imperfections"]
 
+_STREAM = {"radius": 1, "position": 2}
+
 
 def apply_imperfections(centres: np.ndarray, radii: np.ndarray,
                         imperfections: tuple[SceneImperfection, ...]) -> tuple[np.ndarray, np.ndarray]:
     """centres (n, 2) mm, radii (n,) mm -> scattered copies."""
     c, r = centres.copy(), radii.copy()
     for imp in imperfections:
-        rng = np.random.default_rng(imp.seed)
+        # a stream of its own per kind: not the scene's jitter (default_rng(scene.seed)), and
+        # radius and position scatter with the same seed are not the same normals
+        rng = np.random.default_rng([imp.seed, _STREAM[imp.kind]])
         if imp.kind == "radius":
             r = r * (1.0 + imp.scatter * rng.standard_normal(len(r)))
         else:

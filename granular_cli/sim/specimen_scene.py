@@ -62,7 +62,7 @@ def scene_from_specimen(specimen: Specimen, soft, hard, *, strain: float | None 
         raise InputError("specimen has no soft part; the simulator needs at least one")
     d = specimen.design
     path = (target, 0.0) if unload else (target,)
-    return Scene(
+    scene = Scene(
         geometry="fixture",
         source={"pair": d.pair, "chi": d.chi, "pattern": specimen.pattern, "theta_deg": d.theta_deg,
                 "specimen_cells": f"{specimen.cells[0]}x{specimen.cells[1]}"},
@@ -74,3 +74,8 @@ def scene_from_specimen(specimen: Specimen, soft, hard, *, strain: float | None 
         resolution=resolution or SceneResolution(rings=FIXTURE_RINGS, max_iterations=FIXTURE_MAX_ITERATIONS),
         imperfections=tuple(imperfections), seed=seed,
     )
+    if scene.imperfections:                      # a scatter no fixture can hold fails here, not at the run
+        from .fixture import scattered_bodies
+
+        scattered_bodies(scene, scene.resolution.rings)
+    return scene

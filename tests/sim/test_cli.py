@@ -78,9 +78,9 @@ def test_scatter_options_write_imperfections_and_refuse_bad_values(cli, tmp_path
         assert r.returncode == 0, r.stderr
         imps = json.loads(out.read_text())["imperfections"]
         assert [(i["kind"], i["scatter"]) for i in imps] == [("radius", 0.02), ("position", 0.05)]
-        assert {i["seed"] for i in imps} == {7, 8}
+        assert {i["seed"] for i in imps} == {7}
     for flag, value in (("--radius-scatter", "0.5"), ("--radius-scatter", "-0.01"), ("--radius-scatter", "nan"),
-                        ("--position-scatter", "3"), ("--position-scatter", "-1")):
+                        ("--position-scatter", "3"), ("--position-scatter", "-1"), ("--seed", "-1")):
         bad = tmp_path / "bad.json"
         r = cli("scene", sp, flag, value, "-o", bad)
         assert r.returncode == 2 and r.stderr.count("\n") == 1 and flag in r.stderr and value in r.stderr

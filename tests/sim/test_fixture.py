@@ -108,6 +108,7 @@ def test_fixture_imperfections_scatter_every_disc_and_retrim_the_pieces(specimen
     cut pieces stay inside the cavity with their straight edges on the walls, and the hard
     discs' radii scatter with the stated std; zero scatter is the unscattered specimen."""
     from granular_cli.fabrication.trimming import disc_box_area
+    from granular_cli.sim.fixture import scattered_bodies
     from granular_cli.sim.imperfections import apply_imperfections
 
     res = SceneResolution(rings=6)
@@ -137,14 +138,78 @@ def test_fixture_imperfections_scatter_every_disc_and_retrim_the_pieces(specimen
     np.testing.assert_allclose(s1.layout.hard_radii, r1[nf:nf + nh], rtol=1e-15)
     assert 0.015 < np.std(r1 / r0 - 1.0) < 0.045                      # 111 draws of std 0.03: ±50 % is > 4σ
     ratio = _piece_areas(s1) / _piece_areas(s0)
-    # full discs: area ∝ r² exactly (the same mesh scaled)
-    np.testing.assert_allclose(ratio[:nf], (r1[:nf] / r0[:nf]) ** 2, rtol=1e-9)
-    # trimmed pieces: the exact area of the scattered disc in the cavity, within the
-    # 36-gon's chordal error (≤ 0.6 %, as for the unscattered pieces above)
+    whole = np.array([outline is None for _, _, outline in scattered_bodies(sc, 6)[0]])
+    # full discs kept whole: area ∝ r² exactly (the same mesh scaled)
+    np.testing.assert_allclose(ratio[:nf][whole[:nf]], (r1[:nf] / r0[:nf])[whole[:nf]] ** 2, rtol=1e-9)
+    # every trimmed body (the pieces, and full discs the radius scatter pushed into a wall):
+    # the exact area of its scattered disc in the cavity, within the 36-gon's chordal error
+    # (≤ 0.6 %, as for the unscattered pieces above)
     box = (0.0, 0.0, W, H)
-    exact = disc_box_area(c1[nf + nh:], r1[nf + nh:], box) / disc_box_area(c[nf + nh:], r0[nf + nh:], box)
-    np.testing.assert_allclose(ratio[nf:], exact, rtol=0.006)
+    soft = np.r_[0:nf, nf + nh:len(r0)]
+    exact = disc_box_area(c1[soft], r1[soft], box) / disc_box_area(c[soft], r0[soft], box)
+    np.testing.assert_allclose(ratio[~whole], exact[~whole], rtol=0.006)
+    assert (~whole[:nf]).any() and whole[:nf].sum() > nf // 2          # some full discs were pushed into a wall
     assert np.abs(ratio[nf:] - 1.0).max() > 0.02                       # the pieces did change
+
+
+def test_scattered_bodies_follow_the_trimming_rules():
+    """The rules of ``fixture.scattered_bodies``, on a cavity 40 × 30 mm with zero-scatter
+    imperfections (so the rules act on the scene's own geometry): a soft disc across a wall
+    by more than TRIM_FRACTION·h is trimmed there (two walls: a corner piece with two straight
+    edges), one across by less is kept whole and moved in to touch it, a trimmed part whose
+    disc no longer crosses a wall becomes whole, a hard disc across a wall is moved in, and a
+    part with under 5 % of its disc in the cavity is refused — at scene creation already."""
+    from granular_cli.errors import InputError
+    from granular_cli.fabrication.trimming import piece_outline
+    from granular_cli.sim.fixture import TRIM_FRACTION, scattered_bodies
+
+    W, H, R, r = 40.0, 30.0, 6.0, 2.4
+    rings = 6
+    h = 2 * math.pi * R / (6 * rings)
+    small = 0.5 * TRIM_FRACTION * h
+    discs = (DiscDoc(kind="L", x=20.0, y=H - R + 1.0, radius=R),          # 1 mm into the top wall: trimmed
+             DiscDoc(kind="L", x=R - small, y=15.0, radius=R),            # a hair into the left wall: moved in
+             DiscDoc(kind="L", x=W - R + 1.0, y=R - 1.0, radius=R),       # into the right and bottom walls: corner
+             DiscDoc(kind="S", x=W - r + 0.2, y=20.0, radius=r))          # hard, 0.2 mm into the right wall
+    clear = ScenePart(part=7, shape="segment", centre=(12.0, 8.0), radius=R,      # its disc is inside now
+                      outline=tuple(piece_outline((12.0, 8.0), R, (0.0, 0.0, W, H))))
+    zero = (SceneImperfection(kind="radius", scatter=0.0),)
+    sc = Scene(geometry="fixture", a1=(W, 0.0), a2=(0.0, H), discs=discs, parts=(clear,), thickness_mm=1.0,
+               soft_material=scene_material(SOFT), hard_material=scene_material(HARD),
+               loading=SceneLoading(theta_deg=90.0, path=(-0.02,), d_strain=0.01),
+               resolution=SceneResolution(rings=rings), imperfections=zero)
+    soft, hard_c, hard_r = scattered_bodies(sc, rings)
+    (c0, _, o0), (c1, _, o1), (c2, _, o2), (c3, _, o3) = soft
+    assert o0 is not None and sum(1 for v in o0 if v[2] == 0.0) == 1 and max(v[1] for v in o0) == pytest.approx(H)
+    assert o1 is None and c1[0] == pytest.approx(R)                       # touches the left wall
+    assert o2 is not None and sum(1 for v in o2 if v[2] == 0.0) == 2       # two straight edges: a corner
+    assert o3 is None and np.allclose(c3, (12.0, 8.0))                     # whole again, unmoved
+    assert hard_c[0, 0] == pytest.approx(W - r) and hard_r[0] == r
+    # and meshed: every node of a trimmed piece inside the cavity
+    system, x = build_system(sc)
+    L = system.layout
+    for b in (0, 2):
+        nodes = x[L.body_nodes(b)]
+        assert nodes[:, 0].min() > -1e-9 and nodes[:, 0].max() < W + 1e-9 and nodes[:, 1].max() < H + 1e-9
+    far = Scene(**{**sc.model_dump(), "discs": (DiscDoc(kind="L", x=20.0, y=H + R - 0.3, radius=R),)})
+    with pytest.raises(InputError, match="under 5 %"):
+        scattered_bodies(far, rings)
+    with pytest.raises(InputError, match="under 5 %"):                    # scene_from_specimen checks it too
+        scene_from_specimen(make_specimen(make_design(), (2, 1)), SOFT, HARD,
+                            imperfections=(SceneImperfection(kind="position", scatter=50.0),))
+
+
+def test_imperfection_streams_are_independent():
+    """Radius and position scatter with the same seed draw different normals, and neither is
+    the scene's jitter stream (default_rng(seed))."""
+    from granular_cli.sim.imperfections import apply_imperfections
+
+    c, r = np.zeros((50, 2)), np.ones(50)
+    _, r1 = apply_imperfections(c, r, (SceneImperfection(kind="radius", scatter=1.0, seed=3),))
+    c1, _ = apply_imperfections(c, r, (SceneImperfection(kind="position", scatter=1.0, seed=3),))
+    jitter = np.random.default_rng(3).standard_normal(50)
+    assert abs(np.corrcoef(r1 - 1.0, c1[:, 0])[0, 1]) < 0.5
+    assert abs(np.corrcoef(r1 - 1.0, jitter)[0, 1]) < 0.5
 
 
 def test_fixture_with_imperfections_runs_clean(specimen):
