@@ -121,7 +121,35 @@ def _load_ccx(path: str) -> dict:
     if not keep.any():
         _refuse(f"--ccx {path}: no increment past its hold at ε = {hold:g}")
     return {"strain": e[keep], "stress": s[keep], "hold": hold, "wall_s": wall, "mesh_mm": ref.get("mesh_mm"),
-            "mu": ref.get("mu"), "converged": ref.get("converged")}
+            "mu": ref.get("mu"), "converged": ref.get("converged"), "pairing": _ccx_pairing(ref, path)}
+
+
+def _ccx_pairing(ref: dict, path: str = "the reference"):
+    """(strains, dimer fractions) of CalculiX's hard discs over its frd increments, scored by the
+    simulator's own observable (``observables.order_parameter``: one partner within 2 % of
+    touching) on their deformed centroids; None when the reference has no centroids (older
+    files)."""
+    from granular_cli.sim.fixture_space import FixtureSpace
+    from granular_cli.sim.observables import order_parameter
+
+    c = ref.get("centroids")
+    if not c or "cavity_mm" not in ref or "hard_radius_mm" not in ref:
+        return None
+    try:
+        xy = np.asarray(c["xy_mm"], dtype=float)
+        hard = np.array([k == "S" for k in c["kinds"]])
+        strains = np.asarray(c["strain"], dtype=float)
+        W0, H0 = (float(v) for v in ref["cavity_mm"])
+        radii = np.full(int(hard.sum()), float(ref["hard_radius_mm"]))
+    except (KeyError, TypeError, ValueError) as exc:
+        _refuse(f"--ccx {path}: unreadable centroids ({exc})")
+    if xy.ndim != 3 or xy.shape[1] != len(hard) or len(strains) != len(xy) or not hard.any():
+        _refuse(f"--ccx {path}: centroids of shape {xy.shape} do not match {len(hard)} parts and "
+                f"{len(strains)} strains")
+    space = FixtureSpace(W0, H0)
+    dimers = [order_parameter(xy[k][hard], radii, space, np.diag([1.0, 1.0 + strains[k]]))[0]
+              for k in range(len(strains))]
+    return strains, np.array(dimers)
 
 
 def _against_ccx(ref: dict, r, wall: float) -> None:
@@ -142,6 +170,15 @@ def _against_ccx(ref: dict, r, wall: float) -> None:
         if eps >= lo - 1e-9:
             print(f"  σ_eng at ε = {eps:g}: CalculiX {stress_at(e, s, eps):.4f}, "
                   f"built-in {stress_at(ours_e, ours_s, eps):.4f} MPa")
+    if ref["pairing"] is not None:                       # the outcome: the hard discs' pairing
+        pe, pd = ref["pairing"]
+        ours_d = np.asarray(r.order_parameter, float)
+        for eps in (-0.1, -0.15, float(pe.min())):
+            k = int(np.argmin(np.abs(pe - eps)))
+            j = int(np.argmin(np.abs(np.asarray(r.strain) - pe[k])))
+            if abs(pe[k] - eps) < 0.006 and abs(r.strain[j] - pe[k]) < 0.006:
+                print(f"  dimer fraction of the hard discs at ε = {pe[k]:.3f}: CalculiX {pd[k]:.2f}, "
+                      f"built-in {ours_d[j]:.2f} (at {r.strain[j]:.3f})")
 
 
 if __name__ == "__main__":

@@ -59,11 +59,17 @@ def _specimen(a) -> None:
     from granular_cli.fabrication import make_specimen
 
     t = time.perf_counter()
-    r = run_full_specimen(make_specimen(make_design(), (5, 3)), mesh_mm=a.mesh, strain=a.strain, mu=a.mu,
+    spec = make_specimen(make_design(), (5, 3))
+    r = run_full_specimen(spec, mesh_mm=a.mesh, strain=a.strain, mu=a.mu,
                           mu_wall=a.mu, threads=a.threads, timeout_s=a.timeout)
     out = {"model": "full", "mesh_mm": a.mesh, "mu": a.mu, "wall_s": time.perf_counter() - t,
            "converged": r.converged, "message": r.message, "strain": r.strain.tolist(),
-           "stress_MPa": r.stress_MPa.tolist(), "hold_strain": r.hold_strain}
+           "stress_MPa": r.stress_MPa.tolist(), "hold_strain": r.hold_strain,
+           # the parts' deformed centroids per frd increment (kinds "L" soft, "S" hard), the cavity
+           # and the hard radius: enough to score the outcome (the hard discs' pairing) as the
+           # built-in simulator does (bench_fixture.py --ccx)
+           "centroids": r.to_dict()["centroids"], "cavity_mm": [spec.width_mm, spec.height_mm],
+           "hard_radius_mm": spec.design.small_radius_mm}
     with open(a.output, "w") as f:
         json.dump(out, f)
     print(f"CalculiX full specimen, {a.mesh} mm, μ = {a.mu}, to ε = {a.strain}: {out['wall_s']:.1f} s, "

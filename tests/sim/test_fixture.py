@@ -414,7 +414,10 @@ def test_paper_specimen_to_minus_0_3_is_stable_and_stiffens(specimen):
 
 @pytest.mark.parametrize("content", [None, "{not json", '{"model": "cell", "strain": [-0.1], "stress_MPa": [-0.1], '
                                      '"wall_s": 1}', '{"model": "full", "strain": [-0.01], "stress_MPa": [-0.01], '
-                                     '"wall_s": 1, "hold_strain": -0.01}'])
+                                     '"wall_s": 1, "hold_strain": -0.01}',
+                                     '{"model": "full", "strain": [-0.02], "stress_MPa": [-0.01], "wall_s": 1, '
+                                     '"hold_strain": -0.01, "cavity_mm": [10, 10], "hard_radius_mm": 1, '
+                                     '"centroids": {"strain": [-0.02], "kinds": ["S", "S"], "xy_mm": [[[1, 1]]]}}'])
 def test_bench_fixture_refuses_a_bad_calculix_reference_before_running(tmp_path, content):
     """benchmarks/bench_fixture.py --ccx: a missing, corrupt, unit-cell or hold-only reference is
     refused in one line with exit code 2 before the run, and no --json is written."""
@@ -432,3 +435,24 @@ def test_bench_fixture_refuses_a_bad_calculix_reference_before_running(tmp_path,
     assert p.returncode == 2, p.stderr
     assert len(p.stderr.strip().splitlines()) == 1 and str(ref) in p.stderr and "Traceback" not in p.stderr
     assert p.stdout == "" and not out.exists()
+
+
+def test_bench_fixture_scores_calculix_pairing_as_the_simulator_does():
+    """bench_fixture.py --ccx scores CalculiX's outcome with the simulator's observable: of
+    three hard discs (r = 1 mm) two touching within 2 % and one apart, the dimer fraction is
+    2/3; pressed into a triangle, each with two partners, it is 0."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_fixture.py"
+    spec = importlib.util.spec_from_file_location("bench_fixture", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    pair = [[2.0, 5.0], [4.01, 5.0], [8.0, 5.0], [5.0, 9.0]]
+    chain = [[2.0, 5.0], [4.01, 5.0], [3.005, 5.0 + 2.01 * np.sqrt(3.0) / 2], [5.0, 9.0]]
+    ref = {"cavity_mm": [10.0, 10.0], "hard_radius_mm": 1.0,
+           "centroids": {"strain": [-0.01, -0.02], "kinds": ["S", "S", "S", "L"], "xy_mm": [pair, chain]}}
+    strains, dimers = bench._ccx_pairing(ref)
+    np.testing.assert_allclose(strains, [-0.01, -0.02])
+    np.testing.assert_allclose(dimers, [2 / 3, 0.0])
+    assert bench._ccx_pairing({"strain": [-0.1]}) is None                  # an older reference: no centroids
