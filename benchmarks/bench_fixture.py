@@ -9,7 +9,11 @@ The specimen is ``make_specimen(make_design(), (5, 3))`` (66 hard discs, 27 soft
 (frictionless walls, plate to ε = plate displacement / H0).  Prints the wall time of one run
 (time.perf_counter, single process), dof, Newton iterations, the share per effect, and
 per increment σ_eng (plate force per mm / W0), the dimer fraction, the minimal hard–hard
-gap and the interior pattern match; then whether the < 10 s goal was met.
+gap and the interior pattern match; then whether the < 10 s goal was met.  With ``--ccx``
+(a ``ccx_reference.py --specimen`` result): the RMS difference of σ_eng over the strains
+both reached after CalculiX's hold, σ_eng at fixed strains, the hard discs' dimer fraction
+in both (CalculiX's scored on its parts' centroids by the simulator's observable) and the
+wall-time ratio.
 """
 
 from __future__ import annotations
