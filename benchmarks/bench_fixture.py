@@ -177,7 +177,8 @@ def _against_ccx(ref: dict, r, wall: float) -> None:
     if ref["pairing"] is not None:                       # the outcome: the hard discs' pairing
         pe, pd = ref["pairing"]
         ours_d = np.asarray(r.order_parameter, float)
-        for eps in (-0.1, -0.15, float(pe.min())):
+        for eps in (-0.08, -0.1, -0.125, -0.15, -0.16):   # fixed strains: CalculiX's last frd increment
+            # may be the one it could not converge
             k = int(np.argmin(np.abs(pe - eps)))
             j = int(np.argmin(np.abs(np.asarray(r.strain) - pe[k])))
             if abs(pe[k] - eps) < 0.006 and abs(r.strain[j] - pe[k]) < 0.006:
