@@ -137,8 +137,8 @@ def _ccx_pairing(ref: dict, path: str = "the reference"):
     from granular_cli.sim.observables import order_parameter
 
     c = ref.get("centroids")
-    if not c or "cavity_mm" not in ref or "hard_radius_mm" not in ref:
-        return None
+    if not c or not c.get("xy_mm") or "cavity_mm" not in ref or "hard_radius_mm" not in ref:
+        return None                                  # an older reference, or a run without frd data
     try:
         xy = np.asarray(c["xy_mm"], dtype=float)
         hard = np.array([k == "S" for k in c["kinds"]])
@@ -147,7 +147,9 @@ def _ccx_pairing(ref: dict, path: str = "the reference"):
         radii = np.full(int(hard.sum()), float(ref["hard_radius_mm"]))
     except (KeyError, TypeError, ValueError) as exc:
         _refuse(f"--ccx {path}: unreadable centroids ({exc})")
-    if xy.ndim != 3 or xy.shape[1] != len(hard) or len(strains) != len(xy) or not hard.any():
+    if (xy.ndim != 3 or xy.shape[1:] != (len(hard), 2) or strains.ndim != 1 or len(strains) != len(xy)
+            or not hard.any() or not (np.isfinite(xy).all() and np.isfinite(strains).all()
+                                      and np.isfinite([W0, H0, radii[0]]).all() and min(W0, H0, radii[0]) > 0)):
         _refuse(f"--ccx {path}: centroids of shape {xy.shape} do not match {len(hard)} parts and "
                 f"{len(strains)} strains")
     space = FixtureSpace(W0, H0)
@@ -177,13 +179,16 @@ def _against_ccx(ref: dict, r, wall: float) -> None:
     if ref["pairing"] is not None:                       # the outcome: the hard discs' pairing
         pe, pd = ref["pairing"]
         ours_d = np.asarray(r.order_parameter, float)
+        shown = set()
         for eps in (-0.08, -0.1, -0.125, -0.15, -0.16):   # fixed strains: CalculiX's last frd increment
             # may be the one it could not converge
             k = int(np.argmin(np.abs(pe - eps)))
             j = int(np.argmin(np.abs(np.asarray(r.strain) - pe[k])))
-            if abs(pe[k] - eps) < 0.006 and abs(r.strain[j] - pe[k]) < 0.006:
+            if k not in shown and abs(pe[k] - eps) < 0.006 and abs(r.strain[j] - pe[k]) < 0.006:
+                shown.add(k)
                 print(f"  dimer fraction of the hard discs at ε = {pe[k]:.3f}: CalculiX {pd[k]:.2f}, "
-                      f"built-in {ours_d[j]:.2f} (at {r.strain[j]:.3f})")
+                      f"built-in {ours_d[j]:.2f} (at {r.strain[j]:.3f}"
+                      f"{'' if r.converged[j] else ', not converged'})")
 
 
 if __name__ == "__main__":

@@ -50,7 +50,8 @@ def scattered_bodies(scene: Scene, n_rings: int):
     trimmed there (``fabrication.trimming.piece_outline``: straight edges on the walls, as a
     part printed from the scattered disc and laid in the fixture would be) — a trimmed piece
     is trimmed again from its scattered disc, a full disc pushed into a wall becomes a piece;
-    one crossing by less, or clear of every wall, is a whole disc moved in to touch the wall.
+    off a wall it crosses by less it is first moved in to touch it (so no cut is a sliver), and
+    one that then crosses no wall is a whole disc.
     Hard discs are never trimmed: one carried across a wall is moved in to touch it.  A
     piece left with under 5 % of its disc in the cavity is an ``InputError``."""
     full = [d for d in scene.discs if d.kind == "L"]
@@ -73,8 +74,10 @@ def scattered_bodies(scene: Scene, n_rings: int):
     for k, idx in enumerate(soft_idx):
         ck, rk = c[idx], float(r[idx])
         over = overhangs(ck[None], np.array([rk]), box)[0]
-        if over.max() <= TRIM_FRACTION * h:
-            soft.append((_inside(ck, rk, over), rk, None))
+        shallow = over <= TRIM_FRACTION * h
+        ck = _inside(ck, rk, np.where(shallow, over, 0.0))      # off the walls it barely crosses
+        if shallow.all():
+            soft.append((ck, rk, None))
             continue
         if disc_box_area(ck[None], np.array([rk]), box)[0] < 0.05 * np.pi * rk**2:
             name = f"trimmed part {scene.parts[k - n_full].part}" if k >= n_full else f"soft disc {k}"

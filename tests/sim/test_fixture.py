@@ -170,7 +170,8 @@ def test_scattered_bodies_follow_the_trimming_rules():
     discs = (DiscDoc(kind="L", x=20.0, y=H - R + 1.0, radius=R),          # 1 mm into the top wall: trimmed
              DiscDoc(kind="L", x=R - small, y=15.0, radius=R),            # a hair into the left wall: moved in
              DiscDoc(kind="L", x=W - R + 1.0, y=R - 1.0, radius=R),       # into the right and bottom walls: corner
-             DiscDoc(kind="S", x=W - r + 0.2, y=20.0, radius=r))          # hard, 0.2 mm into the right wall
+             DiscDoc(kind="S", x=W - r + 0.2, y=20.0, radius=r),          # hard, 0.2 mm into the right wall
+             DiscDoc(kind="L", x=R - small, y=H - R + 1.0, radius=R))     # deep into the top, a hair into the left
     clear = ScenePart(part=7, shape="segment", centre=(12.0, 8.0), radius=R,      # its disc is inside now
                       outline=tuple(piece_outline((12.0, 8.0), R, (0.0, 0.0, W, H))))
     zero = (SceneImperfection(kind="radius", scatter=0.0),)
@@ -179,12 +180,14 @@ def test_scattered_bodies_follow_the_trimming_rules():
                loading=SceneLoading(theta_deg=90.0, path=(-0.02,), d_strain=0.01),
                resolution=SceneResolution(rings=rings), imperfections=zero)
     soft, hard_c, hard_r = scattered_bodies(sc, rings)
-    (c0, _, o0), (c1, _, o1), (c2, _, o2), (c3, _, o3) = soft
+    (c0, _, o0), (c1, _, o1), (c2, _, o2), (c4, _, o4), (c3, _, o3) = soft
     assert o0 is not None and sum(1 for v in o0 if v[2] == 0.0) == 1 and max(v[1] for v in o0) == pytest.approx(H)
     assert o1 is None and c1[0] == pytest.approx(R)                       # touches the left wall
     assert o2 is not None and sum(1 for v in o2 if v[2] == 0.0) == 2       # two straight edges: a corner
     assert o3 is None and np.allclose(c3, (12.0, 8.0))                     # whole again, unmoved
     assert hard_c[0, 0] == pytest.approx(W - r) and hard_r[0] == r
+    # cut by the top only, after it was moved off the left wall it barely crossed: no sliver edge
+    assert o4 is not None and sum(1 for v in o4 if v[2] == 0.0) == 1 and c4[0] == pytest.approx(R)
     # and meshed: every node of a trimmed piece inside the cavity
     system, x = build_system(sc)
     L = system.layout
@@ -207,9 +210,10 @@ def test_imperfection_streams_are_independent():
     c, r = np.zeros((50, 2)), np.ones(50)
     _, r1 = apply_imperfections(c, r, (SceneImperfection(kind="radius", scatter=1.0, seed=3),))
     c1, _ = apply_imperfections(c, r, (SceneImperfection(kind="position", scatter=1.0, seed=3),))
-    jitter = np.random.default_rng(3).standard_normal(50)
-    assert abs(np.corrcoef(r1 - 1.0, c1[:, 0])[0, 1]) < 0.5
-    assert abs(np.corrcoef(r1 - 1.0, jitter)[0, 1]) < 0.5
+    jitter = np.random.default_rng(3).standard_normal((50, 2))             # the scene's stream for seed 3
+    assert not np.allclose(r1 - 1.0, jitter[:, 0]) and not np.allclose(r1 - 1.0, jitter.ravel()[:50])
+    assert not np.allclose(c1, jitter)
+    assert not np.allclose(r1 - 1.0, c1.ravel()[:50]) and not np.allclose(r1 - 1.0, c1[:, 0])
 
 
 def test_fixture_with_imperfections_runs_clean(specimen):
@@ -417,7 +421,10 @@ def test_paper_specimen_to_minus_0_3_is_stable_and_stiffens(specimen):
                                      '"wall_s": 1, "hold_strain": -0.01}',
                                      '{"model": "full", "strain": [-0.02], "stress_MPa": [-0.01], "wall_s": 1, '
                                      '"hold_strain": -0.01, "cavity_mm": [10, 10], "hard_radius_mm": 1, '
-                                     '"centroids": {"strain": [-0.02], "kinds": ["S", "S"], "xy_mm": [[[1, 1]]]}}'])
+                                     '"centroids": {"strain": [-0.02], "kinds": ["S", "S"], "xy_mm": [[[1, 1]]]}}',
+                                     '{"model": "full", "strain": [-0.02], "stress_MPa": [-0.01], "wall_s": 1, '
+                                     '"hold_strain": -0.01, "cavity_mm": [10, 10], "hard_radius_mm": 1, '
+                                     '"centroids": {"strain": [-0.02], "kinds": ["S"], "xy_mm": [[[1, 1, 1]]]}}'])
 def test_bench_fixture_refuses_a_bad_calculix_reference_before_running(tmp_path, content):
     """benchmarks/bench_fixture.py --ccx: a missing, corrupt, unit-cell or hold-only reference is
     refused in one line with exit code 2 before the run, and no --json is written."""
@@ -456,3 +463,4 @@ def test_bench_fixture_scores_calculix_pairing_as_the_simulator_does():
     np.testing.assert_allclose(strains, [-0.01, -0.02])
     np.testing.assert_allclose(dimers, [2 / 3, 0.0])
     assert bench._ccx_pairing({"strain": [-0.1]}) is None                  # an older reference: no centroids
+    assert bench._ccx_pairing({**ref, "centroids": {"strain": [], "kinds": [], "xy_mm": []}}) is None  # no frd data
