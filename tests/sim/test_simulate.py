@@ -169,3 +169,32 @@ def test_a_long_steady_descent_converges_past_max_iterations():
     assert np.all(np.diff(hist) <= 0.0)
     _, ok, its, _ = _solve_increment(toy(400.0), np.zeros((1, 2)), 1e-8, 20, free)
     assert not ok and its == _EXTEND * 20
+
+
+def _lowest_curvature(rings: int, strain: float) -> float:
+    """λ1 of the free Hessian (frictionless unit cell, converged at ``strain``), as
+    benchmarks/stability.py computes it."""
+    from granular_cli.documents import SceneResolution
+    from granular_cli.sim import build_system
+
+    sc = scene_from_design(make_design(), SOFT, HARD, strain=strain, resolution=SceneResolution(rings=rings))
+    r = simulate(sc)
+    eps, x, F = r.frames[-1]
+    system, _ = build_system(sc)
+    free = system.space.free_dofs(system.layout.n_dof)
+    system.pinned = np.flatnonzero(~free)
+    system.F_bar = F
+    system.refresh(x)
+    H = system.energy(x.ravel(), 2)[2].toarray()[np.ix_(free, free)]
+    return float(np.linalg.eigvalsh(H)[0])
+
+
+def test_small_strain_saddle_is_the_polygons_and_vanishes_with_the_mesh():
+    """The frictionless 1×1 path is a saddle at ε = −0.02 in coarse meshes — negative curvature
+    along the soft disc's rigid rotation, a facet effect (docs/sim.md) — falling as h²: λ1 is
+    −0.0132 at 4 rings, −0.0032 at 8 (a quarter, to within 30 %), and ≥ 0 at 16 rings (+0.0003
+    measured), where the aligned path the solver follows is a minimum."""
+    l4, l8, l16 = (_lowest_curvature(n, -0.02) for n in (4, 8, 16))
+    assert l4 < 0 and l8 < 0
+    assert l8 / l4 == pytest.approx(0.25, rel=0.3)
+    assert l16 > -1e-4
