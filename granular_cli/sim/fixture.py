@@ -64,10 +64,8 @@ def scattered_bodies(scene: Scene, n_rings: int):
     c = np.array([(d.x, d.y) for d in full + hard] + [p.centre for p in scene.parts], dtype=float).reshape(-1, 2)
     r = np.array([d.radius for d in full + hard] + [p.radius for p in scene.parts], dtype=float)
     c, r = apply_imperfections(c, r, scene.imperfections)
-    W0, H0 = float(scene.a1[0]), float(scene.a2[1])
-    box = (0.0, 0.0, W0, H0)
-    radii = [d.radius for d in full] + [p.radius for p in scene.parts]
-    h = 2.0 * np.pi * float(np.mean(radii)) / (6 * n_rings) if radii else 1.0
+    box = (0.0, 0.0, float(scene.a1[0]), float(scene.a2[1]))
+    h = _mean_soft_radius(scene) * 2.0 * np.pi / (6 * n_rings) if full or scene.parts else 1.0
     n_full, n_hard = len(full), len(hard)
     soft_idx = list(range(n_full)) + list(range(n_full + n_hard, len(r)))
     soft = []
@@ -75,7 +73,7 @@ def scattered_bodies(scene: Scene, n_rings: int):
         ck, rk = c[idx], float(r[idx])
         over = overhangs(ck[None], np.array([rk]), box)[0]
         shallow = over <= TRIM_FRACTION * h
-        ck = _inside(ck, rk, np.where(shallow, over, 0.0))      # off the walls it barely crosses
+        ck = _moved_in(ck, np.where(shallow, over, 0.0))         # off the walls it barely crosses
         if shallow.all():
             soft.append((ck, rk, None))
             continue
@@ -85,17 +83,20 @@ def scattered_bodies(scene: Scene, n_rings: int):
                              "under 5 % of its disc inside the cavity; valid: a scatter small against the "
                              "particles (position ≪ r, radius ≪ 1)")
         soft.append((ck, rk, tuple(piece_outline(ck, rk, box))))
-    hard_c = np.array([_inside(c[n_full + k], float(r[n_full + k]), overhangs(c[n_full + k][None],
-                       r[n_full + k:n_full + k + 1], box)[0]) for k in range(n_hard)]).reshape(-1, 2)
-    return soft, hard_c, r[n_full:n_full + n_hard].copy()
+    hard_c, hard_r = c[n_full:n_full + n_hard], r[n_full:n_full + n_hard]
+    return soft, _moved_in(hard_c, overhangs(hard_c, hard_r, box)), hard_r.copy()
 
 
-def _inside(centre: np.ndarray, radius: float, over: np.ndarray) -> np.ndarray:
-    """The centre moved by its overhangs (x0, x1, y0, y1) back inside the walls."""
-    out = np.array(centre, dtype=float)
-    out[0] += max(over[0], 0.0) - max(over[1], 0.0)
-    out[1] += max(over[2], 0.0) - max(over[3], 0.0)
-    return out
+def _moved_in(centres: np.ndarray, over: np.ndarray) -> np.ndarray:
+    """Centres (…, 2) moved by their positive overhangs (…, 4: x0, x1, y0, y1) back inside the walls."""
+    o = np.maximum(over, 0.0)
+    return centres + np.stack([o[..., 0] - o[..., 1], o[..., 2] - o[..., 3]], axis=-1)
+
+
+def _mean_soft_radius(scene: Scene) -> float:
+    """R (mm): the mean radius of the soft discs and the trimmed pieces' discs, which sets the
+    boundary node spacing h = 2πR / (6·rings) of every soft body."""
+    return float(np.mean([d.radius for d in scene.discs if d.kind == "L"] + [p.radius for p in scene.parts]))
 
 
 def _bodies(scene: Scene, n_rings: int):
@@ -127,8 +128,7 @@ def build_fixture_system(scene: Scene) -> tuple[System, np.ndarray]:
     m = scene.soft_material
     material = MooneyRivlinPS(m.C10_MPa, m.C01_MPa or 0.0, m.D1_per_MPa)
     G0 = soft_shear_modulus(m)
-    radii = [d.radius for d in scene.discs if d.kind == "L"] + [p.radius for p in scene.parts]
-    R = float(np.mean(radii))
+    R = _mean_soft_radius(scene)
     h = 2.0 * np.pi * R / len(unit.boundary)
     k_node = np.full(len(unit.boundary), res.penalty * G0)
     margin = 0.25 * R
