@@ -43,6 +43,16 @@ def test_bad_input_exits_2_with_one_line(cli, tmp_path):
     bad.write_text(json.dumps(doc))
     r = cli("simulate", bad, "--json")
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "smoothing" in r.stderr and r.stdout == ""
+    # negative seeds in a scene file (the jitter's, an imperfection's): one line naming the field
+    for field, edit in (("seed", lambda d: d.update(seed=-1)),
+                        ("imperfections.0.seed", lambda d: d.update(imperfections=[
+                            {"kind": "radius", "scatter": 0.01, "seed": -2}]))):
+        doc = json.loads(good.read_text())
+        edit(doc)
+        neg = tmp_path / "neg-seed.json"
+        neg.write_text(json.dumps(doc))
+        r = cli("simulate", neg, "--json")
+        assert r.returncode == 2 and r.stderr.count("\n") == 1 and field in r.stderr and r.stdout == ""
 
 
 def test_specimen_scene_is_a_fixture_and_simulates(cli, tmp_path):
