@@ -22,11 +22,14 @@ a soft node takes under a force G0·h (the soft contact's onset width at smoothi
 contact that closes within an increment gets its friction from the next one), and a
 stuck contact carries over no tangential spring from one increment to the next — under
 a steady tangential load it creeps by at most ε per increment.  The contacts are read
-through the pieces' candidate lists as they stand (``System.anchor``): the first
-increment, from the stress-free start whose contacts are tangent, has none — reading
-them there (lists built at the start) gives contacts with jitter-level λ (≈ 1e-4–1e-3
-N/mm) that moved the RMS error against CalculiX by 0.1 point (10.0 against 9.9 %) but
-cost the first increment 40–190 Newton iterations, so they are left out.  Hard discs turn when there is friction
+through the pieces' candidate lists as they stand (``System.anchor``).  The first
+increment, from the stress-free start whose contacts are tangent, has none (``at_rest``):
+reading them there gives contacts with jitter-level λ (≈ 1e-4–1e-2 N/mm: the seeded
+jitter pushes a body into its neighbour or a wall by ~1e-3 mm) that moved the RMS error
+against CalculiX's unit cell by 0.1 point (10.0 against 9.9 %) but cost the first
+increment 40–190 Newton iterations; on the specimen, whose walls read their gaps
+directly (no candidate list), they cost 87–174 iterations against 40–46 (seventh
+session).  Hard discs turn when there is friction
 (``Layout.rotations``).
 """
 
@@ -120,9 +123,11 @@ class Friction:
         self.x0 = None
         self.s0 = np.zeros((0, 2))
 
-    def anchor(self, x0: np.ndarray, F0: np.ndarray) -> None:
-        """Lag λ, t and the material points at the increment's start x0 (n_points, 2)."""
-        self.c = FrictionalContacts.concat([p.frictional_contacts(x0, F0).with_mu(mu) for p, mu in self.sources])
+    def anchor(self, x0: np.ndarray, F0: np.ndarray, at_rest: bool = False) -> None:
+        """Lag λ, t and the material points at the increment's start x0 (n_points, 2);
+        ``at_rest`` (the stress-free start): no contacts — see the module docstring."""
+        self.c = FrictionalContacts.empty() if at_rest else FrictionalContacts.concat(
+            [p.frictional_contacts(x0, F0).with_mu(mu) for p, mu in self.sources])
         self.x0 = np.array(x0, dtype=float, copy=True)
         self.s0 = self.space.shifts(F0, self.c.n)
 

@@ -214,13 +214,14 @@ def _still_falling(energies: list, max_it: int) -> bool:
     return drop > 0 and energies[-1 - window] - energies[-1] >= _PROGRESS * drop
 
 
-def _start(system: System, x_base, F_base, F, d_eps, velocity) -> np.ndarray:
+def _start(system: System, x_base, F_base, F, d_eps, velocity, at_rest: bool = False) -> np.ndarray:
     """Newton's start for the increment to F (``system.F_bar``): the secant or the affine
     prediction, whichever has the lower energy (after an event — a hard disc slipping into
     place — the secant overshoots and its start costs dozens of damped iterations); the
-    affine one if the secant inverts an element.  Contact lists are left built at the start."""
+    affine one if the secant inverts an element.  Contact lists are left built at the start.
+    ``at_rest``: x_base is the scene's stress-free start (``System.anchor``)."""
     n_geo = system.layout.n_geometric
-    system.anchor(x_base, F_base)
+    system.anchor(x_base, F_base, at_rest)
     best, listed = None, None
     for v in ((velocity, None) if velocity is not None else (None,)):
         t0 = time.perf_counter()
@@ -274,6 +275,7 @@ def simulate(scene: Scene, progress=None) -> Result:
     velocity = None          # non-affine part of dx/dε from the last converged increment
     warnings = []
     schedule = strain_schedule(scene.loading.path, scene.loading.d_strain)
+    at_rest = True           # x is still the stress-free start: its contacts carry no force
     for k, eps in enumerate(schedule):
         sub = [eps]
         x_base, F_base, eps_base = x, F_prev, eps_prev
@@ -284,7 +286,7 @@ def simulate(scene: Scene, progress=None) -> Result:
             target = sub[0]
             F = applied_gradient(theta, target)
             system.F_bar = F
-            xp = _start(system, x_base, F_base, F, target - eps_base, velocity)
+            xp = _start(system, x_base, F_base, F, target - eps_base, velocity, at_rest)
             try:
                 xn, ok, its, hist = _solve_increment(system, xp, tol, res.max_iterations, free)
             except FloatingPointError:       # even the start inverts an element
@@ -301,6 +303,7 @@ def simulate(scene: Scene, progress=None) -> Result:
             if ok:
                 velocity = (xn - _predict(x_base, F_base, F, 0.0, None, layout.n_geometric)) / (target - eps_base)
             x_base, F_base, eps_base = xn, F, target
+            at_rest = False
             sub.pop(0)
         x, F_prev, eps_prev = x_base, F_base, eps_base
         if not done_ok:

@@ -66,17 +66,18 @@ class System:
         self._x_ref = np.array(x, dtype=float, copy=True)
         self.timings[self.space.name] += time.perf_counter() - t0
 
-    def anchor(self, x_start: np.ndarray, F_start: np.ndarray) -> None:
+    def anchor(self, x_start: np.ndarray, F_start: np.ndarray, at_rest: bool = False) -> None:
         """Pieces that lag the increment's start (``anchor``: friction) read the converged
         state (x_start, F_start) through the candidate lists as they stand — built at the
         last prediction, or by the Verlet rule during the last solve, so they hold the
-        contacts of x_start unless a body moved further than the list margin since; before
-        the first increment they are empty (the start is stress-free: its contacts are
-        tangent).  Once per increment, before the lists are rebuilt for it."""
+        contacts of x_start unless a body moved further than the list margin since.
+        ``at_rest``: x_start is the scene's stress-free start (no increment solved yet),
+        whose contacts are tangent and carry no normal force.  Once per increment, before
+        the lists are rebuilt for it."""
         for p in self.pieces:
             if hasattr(p, "anchor"):
                 t0 = time.perf_counter()
-                p.anchor(x_start, F_start)
+                p.anchor(x_start, F_start, at_rest)
                 self.timings[p.name] += time.perf_counter() - t0
 
     def _keep_lists_valid(self, x: np.ndarray) -> None:
