@@ -1,6 +1,6 @@
 """Built-in simulator: the paper's full specimen (111 parts) in its fixture — goal < 10 s on one core.
 
-Run:  python benchmarks/bench_fixture.py [--strain -0.2] [--rings 6] [--d-strain 0.01] [--mu 0.1] [--seed 0]
+Run:  python benchmarks/bench_fixture.py [--strain -0.2] [--rings 4] [--d-strain 0.02] [--mu 0.1] [--seed 0]
       [--max-iterations 200] [--force-tol 1e-6] [--penalty 100] [--penalty-hard 1000] [--smoothing 1]
       [--perturbation 0] [--json out.json] [--ccx ccx.json ...]
 
@@ -33,7 +33,8 @@ from granular_cli.documents import SceneResolution  # noqa: E402
 from granular_cli.fabrication import make_specimen  # noqa: E402
 from granular_cli.geometry.design import make_design  # noqa: E402
 from granular_cli.materials import shipped_material  # noqa: E402
-from granular_cli.sim import FIXTURE_MAX_ITERATIONS, FIXTURE_RINGS, scene_from_specimen, simulate  # noqa: E402
+from granular_cli.sim import (FIXTURE_D_STRAIN, FIXTURE_MAX_ITERATIONS, FIXTURE_RINGS,  # noqa: E402
+                              scene_from_specimen, simulate)
 
 GOAL_S = 10.0
 
@@ -42,7 +43,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--strain", type=float, default=-0.2)
     ap.add_argument("--rings", type=int, default=FIXTURE_RINGS)
-    ap.add_argument("--d-strain", type=float, default=0.01)
+    ap.add_argument("--d-strain", type=float, default=FIXTURE_D_STRAIN)
     ap.add_argument("--max-iterations", type=int, default=FIXTURE_MAX_ITERATIONS)
     ap.add_argument("--force-tol", type=float, default=None, help="Newton's force tolerance, units of G0·h "
                     "(default: the scene's)")

@@ -19,10 +19,10 @@ from .hyperelastic import MooneyRivlinPS, plane_stress_response
 from .mesh import DiscMesh, disc_mesh
 from .observables import PAIR_TOLERANCE, TRANSFORMED_FRACTION
 from .scene import scene_from_design, scene_material
-from .specimen_scene import FIXTURE_MAX_ITERATIONS, FIXTURE_RINGS, scene_from_specimen
+from .specimen_scene import FIXTURE_D_STRAIN, FIXTURE_MAX_ITERATIONS, FIXTURE_RINGS, scene_from_specimen
 from .simulate import Result, build_system, simulate
 
 __all__ = ["simulate", "Result", "build_system", "scene_from_design", "scene_from_specimen", "scene_material",
-           "derive_effects", "FIXTURE_RINGS", "FIXTURE_MAX_ITERATIONS",
+           "derive_effects", "FIXTURE_RINGS", "FIXTURE_MAX_ITERATIONS", "FIXTURE_D_STRAIN",
            "UnsupportedEffectError", "RIGID_RATIO", "MooneyRivlinPS", "plane_stress_response", "disc_mesh",
            "DiscMesh", "PAIR_TOLERANCE", "TRANSFORMED_FRACTION"]

@@ -18,8 +18,8 @@ __all__ = ["FIXTURE_LEVELS", "LEVELS", "Level", "relative_rms", "run_fixture_lev
 #: (mesh rings per soft disc, strain increment), coarse to fine
 LEVELS: tuple[tuple[int, float], ...] = ((4, 0.02), (6, 0.02), (8, 0.02), (8, 0.01), (12, 0.01), (16, 0.005))
 
-#: mesh rings per soft piece of the full specimen in its fixture, coarse to fine (Δε 0.01): 3 rings
-#: ≈ 10 s, 4 ≈ 13 s, 6 (``granular scene``'s default) 2–4 min to ε = −0.2 (docs/sim.md)
+#: mesh rings per soft piece of the full specimen in its fixture, coarse to fine, each at the
+#: fixture's default increment (``FIXTURE_D_STRAIN``); times and errors in docs/sim.md
 FIXTURE_LEVELS: tuple[int, ...] = (3, 4, 6)
 
 

@@ -16,7 +16,7 @@ from ..documents import DiscDoc, Scene, SceneLoading, ScenePart, SceneResolution
 from ..errors import InputError
 from .scene import scene_material
 
-__all__ = ["scene_from_specimen", "FIXTURE_RINGS", "FIXTURE_MAX_ITERATIONS"]
+__all__ = ["scene_from_specimen", "FIXTURE_RINGS", "FIXTURE_MAX_ITERATIONS", "FIXTURE_D_STRAIN"]
 
 #: Newton iterations per increment in a fixture scene: the finite specimen has floppy
 #: (mechanism) modes at small strain — its discs slide at the walls and roll on each other —
@@ -30,9 +30,18 @@ FIXTURE_MAX_ITERATIONS = 200
 #: (the floppy start is the coarse mesh's) but overshoot after the pairing; ``--rings`` chooses.
 FIXTURE_RINGS = 4
 
+#: default strain increment of a fixture scene: 0.02.  A fixture increment costs 30–90 Newton
+#: iterations almost whatever its size (the contacts' and the slips' switching, not the size
+#: of the step, sets the count), so halving their number nearly halves the run; against
+#: CalculiX's finest specimen mesh (4 rings, μ = 0.1, to −0.2, seeds 0/1/2; docs/sim.md,
+#: "Seventh session") Δε = 0.02 is 10.6–11.6 % RMS of σ_eng against 11.1–11.2 % at 0.01, and
+#: 0.025 or 0.04 are 12–17 % (a contact closing within an increment gets its friction only
+#: from the next one).  ``--d-strain`` chooses.
+FIXTURE_D_STRAIN = 0.02
+
 
 def scene_from_specimen(specimen: Specimen, soft, hard, *, strain: float | None = None, unload: bool = False,
-                        d_strain: float = 0.01, mu: float = 0.0, mu_wall: float = 0.0,
+                        d_strain: float = FIXTURE_D_STRAIN, mu: float = 0.0, mu_wall: float = 0.0,
                         resolution: SceneResolution | None = None, imperfections=(), seed: int = 0) -> Scene:
     """The fixture scene of ``specimen`` (``fabrication.make_specimen``).
 

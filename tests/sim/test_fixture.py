@@ -400,7 +400,7 @@ def test_paper_specimen_to_modest_strain_converges(specimen, mu):
 
 @pytest.mark.slow
 def test_paper_specimen_to_minus_0_3_is_stable_and_stiffens(specimen):
-    """Issue 7's stability list on the 111-part specimen (4 rings, the paper's μ = 0.1, ≈ 20 s):
+    """Issue 7's stability list on the 111-part specimen (4 rings, the paper's μ = 0.1, Δε = 0.02, ≈ 15 s):
     to ε = −0.3, every increment converged, no NaN, never tensile, no hard disc through another
     (the penalty's penetration grows with the load: ≈ 0.01 mm at −0.3, 0.2 % of 2r), the energy
     non-increasing within every increment; and the paper's σ–ε shape at the coarse points —
@@ -414,9 +414,11 @@ def test_paper_specimen_to_minus_0_3_is_stable_and_stiffens(specimen):
     for hist in r.energy_histories:
         for e in hist:
             assert np.all(np.diff(e) <= 1e-12 * max(1.0, abs(e[0])))
-    s = {round(float(e), 3): float(v) for e, v in zip(r.strain, r.stress_MPa)}
-    assert s[-0.3] < s[-0.2] < s[-0.1] < s[-0.05] <= 0.0
-    assert (s[-0.25] - s[-0.3]) > 3.0 * (s[-0.05] - s[-0.1])
+    def s(eps):                     # σ_eng at eps, linear between the increments (Δε = 0.02)
+        return float(np.interp(-eps, -np.concatenate([[0.0], r.strain]), np.concatenate([[0.0], r.stress_MPa])))
+
+    assert s(-0.3) < s(-0.2) < s(-0.1) < s(-0.05) <= 0.0
+    assert (s(-0.25) - s(-0.3)) > 3.0 * (s(-0.05) - s(-0.1))
     assert r.order_parameter[-1] > 0.5                                  # the hard discs have paired up
 
 
