@@ -490,3 +490,36 @@ def test_bench_fixture_scores_calculix_pairing_as_the_simulator_does():
     np.testing.assert_allclose(dimers, [2 / 3, 0.0])
     assert bench._ccx_pairing({"strain": [-0.1]}) is None                  # an older reference: no centroids
     assert bench._ccx_pairing({**ref, "centroids": {"strain": [], "kinds": [], "xy_mm": []}}) is None  # no frd data
+
+
+def test_no_friction_is_lagged_from_the_stress_free_start(monkeypatch):
+    """The start's contacts are tangent: its seeded jitter presses some pieces into the walls
+    (whose gaps are read directly, not through candidate lists), and lagging those jitter-level
+    normal forces as friction held the first increment for 87–174 Newton iterations against
+    40–46 (docs/sim.md, "Seventh session").  The first increment lags nothing — also when it is
+    cut back and restarted from the start — and every later one lags the contacts it starts
+    from."""
+    from granular_cli.sim.friction import Friction
+
+    sc = scene_from_specimen(make_specimen(make_design(), (2, 1)), SOFT, HARD, strain=-0.02, d_strain=0.01,
+                             mu=0.1, mu_wall=0.1)
+    system, x = build_system(sc)
+    friction = next(p for p in system.pieces if isinstance(p, Friction))
+    system.anchor(x, np.eye(2))
+    assert len(friction.c.lam) > 0                     # the jitter does press pieces into the walls
+    system.anchor(x, np.eye(2), at_rest=True)
+    assert len(friction.c.lam) == 0
+
+    seen = []
+    anchor = Friction.anchor
+
+    def recording(self, x0, F0, at_rest=False):
+        anchor(self, x0, F0, at_rest)
+        seen.append((bool(at_rest), len(self.c.lam)))
+
+    monkeypatch.setattr(Friction, "anchor", recording)
+    r = simulate(sc)
+    assert r.converged.all()
+    lead = next(k for k, (rest, _) in enumerate(seen) if not rest)    # the anchors at the start (cut-backs)
+    assert lead >= 1 and all(n == 0 for _, n in seen[:lead])
+    assert not any(rest for rest, _ in seen[lead:]) and seen[-1][1] > 0
