@@ -25,9 +25,10 @@ FIXTURE_MAX_ITERATIONS = 200
 
 #: default mesh rings of a fixture scene's soft pieces: 4 (24 boundary nodes, 5754 dof for the
 #: paper's specimen with friction).  Measured against CalculiX's finest specimen mesh (1.25 mm, μ = 0.1,
-#: to ε = −0.2; docs/sim.md, "Sixth session"): 4 rings 10.3–11.6 % RMS of σ_eng in 12.4–12.8 s over
-#: three seeds, 6 rings 16 % in 2–3.5 min, 3 rings 23 % in 8 s.  6 rings load earlier at small strain
-#: (the floppy start is the coarse mesh's) but overshoot after the pairing; ``--rings`` chooses.
+#: to ε = −0.2, Δε = 0.02; docs/sim.md, "Seventh session"): 4 rings 10.6–11.6 % RMS of σ_eng in
+#: 8.4–10.2 s over three seeds, 6 rings 18–26 % in 46–48 s, 3 rings 26 % in 4–6 s.  6 rings load
+#: earlier at small strain (the floppy start is the coarse mesh's) but overshoot after the pairing;
+#: ``--rings`` chooses.
 FIXTURE_RINGS = 4
 
 #: default strain increment of a fixture scene: 0.02.  A fixture increment costs 30–90 Newton
