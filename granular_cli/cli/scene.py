@@ -55,16 +55,18 @@ def scene(
     from ..errors import InputError
     from ..files import check_writable, write_text
     from ..materials import get_material
-    from ..sim import FIXTURE_D_STRAIN, FIXTURE_MAX_ITERATIONS, FIXTURE_RINGS, scene_from_design, scene_from_specimen
+    from ..sim import FIXTURE_MAX_ITERATIONS, FIXTURE_RINGS, scene_from_design, scene_from_specimen
 
     check_writable(output, force=force)
     m1, m2 = parse_cells(cells)
     if strain is not None:
         check_finite("--strain", strain, valid="-0.6 ≤ ε < 0")
+    step = {}                         # --d-strain, or each scene builder's own default for its kind
     if d_strain is not None:
         check_finite("--d-strain", d_strain, positive=True, valid="0 < Δε ≤ 0.1")
         if d_strain > 0.1:
             raise InputError(f"--d-strain = {d_strain:g} is too large; valid: 0 < Δε ≤ 0.1")
+        step["d_strain"] = d_strain
     if rings is not None and not 2 <= rings <= 40:
         raise InputError(f"--rings = {rings} is outside 2–40")
     doc = load_document(design_file, expect=("design", "specimen"))
@@ -75,7 +77,7 @@ def scene(
                              f"{doc.cells[0]}x{doc.cells[1]} periods (valid: leave --cells out)")
         res = SceneResolution(rings=rings or FIXTURE_RINGS, max_iterations=FIXTURE_MAX_ITERATIONS)
         sc = scene_from_specimen(doc, get_material(doc.soft_material), get_material(doc.hard_material),
-                                 strain=strain, unload=unload, d_strain=d_strain or FIXTURE_D_STRAIN, mu=mu,
+                                 strain=strain, unload=unload, **step, mu=mu,
                                  mu_wall=mu if mu_wall is None else mu_wall, resolution=res,
                                  imperfections=imperfections, seed=seed)
         write_text(output, sc.to_json(), force=force)
@@ -87,7 +89,7 @@ def scene(
     design = doc
     rings = rings or 8
     sc = scene_from_design(design, get_material(design.soft_material), get_material(design.hard_material),
-                           cells=(m1, m2), strain=strain, unload=unload, d_strain=d_strain or 0.01, mu=mu,
+                           cells=(m1, m2), strain=strain, unload=unload, **step, mu=mu,
                            resolution=SceneResolution(rings=rings), imperfections=imperfections, seed=seed)
     write_text(output, sc.to_json(), force=force)
     if json_out:

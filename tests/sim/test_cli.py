@@ -123,3 +123,22 @@ def test_animate_writes_a_gif(tmp_path):
     assert again.returncode == 2 and "--force" in again.stderr
     bad = run_cli("simulate", s, "--animate", tmp_path / "run.mp4")
     assert bad.returncode == 2 and ".gif" in bad.stderr
+
+
+def test_d_strain_defaults_by_scene_kind_and_refuses_bad_values(cli, tmp_path):
+    """--d-strain left out: 0.01 for a unit cell, FIXTURE_D_STRAIN (0.02) for a fixture; a bad
+    value (zero, NaN, above 0.1) is one line naming it, exit 2, and no scene written."""
+    from granular_cli.sim import FIXTURE_D_STRAIN
+
+    d, sp = tmp_path / "design.json", tmp_path / "specimen.json"
+    cli("design", "-o", d)
+    assert cli("specimen", d, "--cells", "2x1", "-o", sp).returncode == 0
+    for src, expected in ((d, 0.01), (sp, FIXTURE_D_STRAIN)):
+        out = tmp_path / f"{src.stem}-scene.json"
+        assert cli("scene", src, "--strain", "-0.02", "-o", out).returncode == 0
+        assert json.loads(out.read_text())["loading"]["d_strain"] == expected
+        for bad in ("0", "nan", "0.2"):
+            target = tmp_path / f"{src.stem}-bad.json"
+            r = cli("scene", src, "--strain", "-0.02", "--d-strain", bad, "-o", target)
+            assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--d-strain" in r.stderr, r.stderr
+            assert "Traceback" not in r.stderr and not target.exists()
