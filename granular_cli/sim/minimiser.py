@@ -26,10 +26,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-import qdldl
 import scipy.sparse as sp
 
-from .kernels import csc_embed, csc_slots, csc_union, csc_upper
+from .kernels import csc_embed, csc_slots, csc_union
+from .ldl import BlockLDL
 
 __all__ = ["NewtonState", "init", "step"]
 
@@ -80,45 +80,61 @@ def _dot(a: np.ndarray, b: np.ndarray) -> float:
 
 
 class Factor:
-    """LDLᵀ of the damped Hessians (qdldl: AMD ordering, no pivoting — the damped matrices
-    here have a positive diagonal; a zero or tiny pivot — found by the factor or by the
-    residual check — raises RuntimeError and the caller damps more), about 4× faster than SuperLU's LU on these meshes.  The ordering and symbolic
-    factorisation are the costly part and depend only on the pattern, which changes with
-    the contacts: the factor keeps a growing pattern — the union of those it has seen — and
-    puts each new matrix on it with explicit zeros, so the symbolic work is redone only when
-    a contact outside it appears (a few times per increment), and every other factorisation
-    is numeric only.  One per Newton solve (``NewtonState.factor``)."""
+    """LDLᵀ of the damped Hessians by 2×2 blocks (``ldl.BlockLDL``: AMD ordering of the
+    points' graph, kept; no pivoting — the damped matrices here have a positive diagonal; a
+    singular pivot block, or a solve whose residual check fails, raises RuntimeError and
+    the caller damps more).  The pattern changes with the contacts: the factor keeps a
+    growing pattern — the union of those it has seen — and puts each new matrix on it with
+    explicit zeros, so the symbolic work (elimination tree, counts; never the ordering,
+    unless the fill has grown by ``REORDER``) is redone only when a contact outside it
+    appears, and every other factorisation is numeric only.  One per Newton solve
+    (``NewtonState.factor``): each solve orders its first pattern afresh.
+
+    Until the eighth session this was qdldl, which orders every new pattern afresh: its AMD
+    and symbolic work were 3–4 ms of a 5 ms factorisation on the full specimen, and 487
+    of 1355 factorisations in a run needed it (``benchmarks/bench_ldl.py`` times both)."""
+
+    REORDER = 1.25      # reorder when nnz(L) has grown by this factor over the ordered pattern's
 
     def __init__(self):
-        self._solver = None
-        self._pattern = None            # (indptr, indices) of the upper triangle
+        self._ldl = None
+        self._pattern = None            # (indptr, indices) of the full pattern factored on
 
     def solve(self, A: sp.csc_matrix, b: np.ndarray) -> np.ndarray:
         n = A.shape[0]
-        ad, ai, ap = csc_upper(A.indptr, A.indices, A.data, n)
-        pp, pi = ap, ai                                         # the pattern to factor on
-        if self._solver is not None:
+        if self._ldl is None:
+            self._ldl = BlockLDL(n)
+        data, fits = A.data, False
+        if self._pattern is not None:
             pp, pi = self._pattern
-            data, fits = csc_embed(pp, pi, ap, ai, ad, n)
-            if fits:
-                self._solver.update(sp.csc_matrix((data, pi, pp), shape=(n, n)), upper=True)
-                return self._checked(A, b, self._solver.solve(b))
-            pp, pi = csc_union(pp, pi, ap, ai, n)               # grow the pattern: symbolic work again
-            ad, _ = csc_embed(pp, pi, ap, ai, ad, n)
-        self._solver = self._pattern = None                    # until the new factor exists
-        solver = qdldl.Solver(sp.csc_matrix((ad, pi, pp), shape=(n, n)), upper=True)
-        self._solver, self._pattern = solver, (pp, pi)
-        return self._checked(A, b, solver.solve(b))
+            data, fits = csc_embed(pp, pi, A.indptr, A.indices, A.data, n)
+            if not fits:                                        # grow the pattern: symbolic work again
+                pp, pi = csc_union(pp, pi, A.indptr, A.indices, n)
+                data, _ = csc_embed(pp, pi, A.indptr, A.indices, A.data, n)
+        else:
+            pp, pi = A.indptr, A.indices
+        if not fits:
+            self._pattern = None                                # until the analysis exists
+            self._ldl.analyse(pp, pi)
+            if self._ldl.fill > self.REORDER * self._ldl.ordered_fill:
+                self._ldl.analyse(pp, pi, reorder=True)
+            self._pattern = (pp, pi)
+        if not self._ldl.factor(data):
+            raise RuntimeError("LDLᵀ: singular pivot block")
+        return self._checked(A, b, self._ldl.solve(b))
 
     def _checked(self, A: sp.csc_matrix, b: np.ndarray, d: np.ndarray) -> np.ndarray:
-        """d, or RuntimeError when A d = b does not hold to 1e-8 of |b| (one sparse product):
-        qdldl's numeric refactor does not report a zero pivot, and without pivoting a tiny
-        one can spoil the solve — the caller then damps more, as for a failed factor."""
-        r = A @ d - b
-        if not np.all(np.isfinite(d)) or _dot(r, r) > 1e-16 * max(_dot(b, b), 1e-300):
-            self._solver = self._pattern = None                # refactor from scratch next time
-            raise RuntimeError("LDLᵀ solve inaccurate (zero or tiny pivot)")
-        return d
+        """d, or RuntimeError when A d = b does not hold to 1e-8 of |b| after one step of
+        iterative refinement (a tiny pivot can spoil the solve without being singular) — the
+        caller then damps more, as for a singular pivot."""
+        for refine in (True, False):
+            r = A @ d - b
+            if np.all(np.isfinite(d)) and _dot(r, r) <= 1e-16 * max(_dot(b, b), 1e-300):
+                return d
+            if not refine or not np.all(np.isfinite(r)):
+                break
+            d = d - self._ldl.solve(r)
+        raise RuntimeError("LDLᵀ solve inaccurate (tiny pivot)")
 
 
 def step(state: NewtonState, energy_fn, max_step: float = np.inf) -> NewtonState:

@@ -180,33 +180,104 @@ def test_compiled_element_loop_reports_an_inverted_element():
         el.evaluate(y, F, 1)
 
 
-def test_ldlt_factor_survives_a_failed_rebuild_and_rejects_a_silent_bad_update():
-    """minimiser.Factor (qdldl with a kept pattern): a matrix outside the pattern with a zero
-    pivot raises, and the next solve is right; a numeric refactor with a zero pivot (which
-    qdldl does not report) is caught by the residual check."""
+def test_ldlt_factor_survives_a_failed_rebuild_and_rejects_a_singular_update():
+    """minimiser.Factor (block LDLᵀ with a kept pattern): a matrix outside the pattern with a
+    singular pivot block raises, and the next solve is right; a numeric refactor of the same
+    pattern with a singular pivot block raises too."""
     from granular_cli.sim.minimiser import Factor
 
-    def csc(rows):               # the whole diagonal stored, zeros included, as System assembles it
-        dense = np.array(rows, dtype=float)
-        n = len(dense)
-        A = sp.csc_matrix(((dense != 0) | np.eye(n, dtype=bool)).astype(float))
-        A.sort_indices()
-        A.data = dense[A.indices, np.repeat(np.arange(n), np.diff(A.indptr))]
-        return A
-
-    b = np.array([1.0, 1.0, 1.0])
+    b = np.ones(4)
     f = Factor()
-    f.solve(csc([[4, 0, 0], [0, 4, 1], [0, 1, 4]]), b)
-    with pytest.raises(RuntimeError):
-        f.solve(csc([[0, 1, 0], [1, 4, 1], [0, 1, 4]]), b)      # new entry (0, 1), zero pivot
-    A3 = csc([[4, 1, 0], [1, 4, 1], [0, 1, 4]])
+    f.solve(_csc([[4, 0, 0, 0], [0, 4, 1, 0], [0, 1, 4, 0], [0, 0, 0, 4]]), b)
+    with pytest.raises(RuntimeError):          # new entries (0, 1), (2, 3); the first block [[1, 1], [1, 1]]
+        f.solve(_csc([[1, 1, 0, 0], [1, 1, 1, 0], [0, 1, 4, 1], [0, 0, 1, 4]]), b)
+    A3 = _csc([[4, 1, 0, 0], [1, 4, 1, 0], [0, 1, 4, 1], [0, 0, 1, 4]])
     np.testing.assert_allclose(f.solve(A3, b), np.linalg.solve(A3.toarray(), b), rtol=1e-12)
     g = Factor()
-    g.solve(csc([[2, 1], [1, 3]]), b[:2])
+    g.solve(_csc([[2, 1], [1, 3]]), b[:2])
     with pytest.raises(RuntimeError):
-        g.solve(csc([[0, 1], [1, 3]]), b[:2])                    # same pattern: numeric refactor only
-    A5 = csc([[2, 1], [1, 5]])
+        g.solve(_csc([[2, 1], [1, 0.5]]), b[:2])                 # same pattern: numeric refactor only
+    A5 = _csc([[2, 1], [1, 5]])
     np.testing.assert_allclose(g.solve(A5, b[:2]), np.linalg.solve(A5.toarray(), b[:2]), rtol=1e-12)
+
+
+def _csc(rows):
+    """A CSC matrix with sorted rows and the whole diagonal stored, zeros included, as
+    System assembles it."""
+    dense = np.array(rows, dtype=float)
+    n = len(dense)
+    A = sp.csc_matrix(((dense != 0) | np.eye(n, dtype=bool)).astype(float))
+    A.sort_indices()
+    A.data = dense[A.indices, np.repeat(np.arange(n), np.diff(A.indptr))]
+    return A
+
+
+def _random_point_matrix(rng, n_pts, density, shift):
+    """A symmetric matrix on n_pts points (2 dofs each) whose points are coupled at random,
+    with the diagonal shifted by ``shift`` times its largest Gershgorin radius."""
+    C = sp.random(n_pts, n_pts, density=density, random_state=rng)
+    G = ((C + C.T + sp.eye(n_pts)) != 0).astype(float)     # the points' graph, each point with itself
+    dofs = sp.kron(G, np.ones((2, 2))).toarray()
+    M = np.where(dofs != 0, rng.normal(size=dofs.shape), 0.0)
+    M = M + M.T
+    M += np.eye(2 * n_pts) * shift * np.abs(M).sum(axis=1).max()
+    return _csc(M)
+
+
+@given(st.integers(0, 10_000), st.integers(1, 40), st.floats(0.0, 0.3))
+@settings(max_examples=60, deadline=None)
+def test_block_ldlt_solves_like_a_dense_solve_on_any_pattern_and_a_kept_ordering(seed, n_pts, density):
+    """ldl.BlockLDL against numpy's dense solve, on random point graphs with a diagonal
+    dominant matrix (so no pivoting is needed), and after a second pattern analysed on the
+    first one's ordering.  Tolerance: the residual at 1e-12 of |A||x| (condition ≤ ~20)."""
+    from granular_cli.sim.ldl import BlockLDL
+
+    rng = np.random.default_rng(seed)
+    f = BlockLDL(2 * n_pts)
+    for A in (_random_point_matrix(rng, n_pts, density, 1.1), _random_point_matrix(rng, n_pts, density, 1.1)):
+        f.analyse(A.indptr, A.indices)
+        assert f.factor(A.data)
+        b = rng.normal(size=2 * n_pts)
+        x = f.solve(b)
+        dense = A.toarray()
+        assert np.abs(dense @ x - b).max() <= 1e-12 * np.abs(dense).sum(axis=1).max() * np.abs(x).max()
+        np.testing.assert_allclose(x, np.linalg.solve(dense, b), rtol=1e-9, atol=1e-12 * np.abs(x).max())
+
+
+@given(st.integers(0, 10_000), st.integers(2, 40), st.floats(0.05, 0.3))
+@settings(max_examples=40, deadline=None)
+def test_the_factor_of_an_indefinite_matrix_is_accurate_or_refused(seed, n_pts, density):
+    """minimiser.Factor on indefinite matrices (a diagonal shift of 0.05 of the Gershgorin
+    radius: 2×2 pivots of either sign, no pivoting): it returns a solve whose residual is
+    within the 1e-8 |b| it promises (after its one refinement step), or raises RuntimeError
+    — the minimiser then damps more — never an inaccurate answer."""
+    from granular_cli.sim.minimiser import Factor
+
+    rng = np.random.default_rng(seed)
+    A = _random_point_matrix(rng, n_pts, density, 0.05)
+    b = rng.normal(size=2 * n_pts)
+    try:
+        x = Factor().solve(A, b)
+    except RuntimeError:
+        return
+    assert np.linalg.norm(A @ x - b) <= 1e-8 * np.linalg.norm(b)
+
+
+def test_block_ldlt_refuses_an_odd_size_and_keeps_its_ordering_until_told():
+    from granular_cli.sim.ldl import BlockLDL
+
+    with pytest.raises(ValueError, match="two dofs per point"):
+        BlockLDL(3)
+    rng = np.random.default_rng(1)
+    f = BlockLDL(40)
+    A = _random_point_matrix(rng, 20, 0.1, 1.1)
+    f.analyse(A.indptr, A.indices)
+    perm = f.perm.copy()
+    B = _random_point_matrix(rng, 20, 0.1, 1.1)
+    f.analyse(B.indptr, B.indices)
+    np.testing.assert_array_equal(f.perm, perm)            # kept for a new pattern
+    f.analyse(B.indptr, B.indices, reorder=True)
+    assert sorted(f.perm) == list(range(20))               # a permutation of the points
 
 
 @pytest.mark.parametrize("max_step", [0.25, 0.203, 0.3141592653589793])
