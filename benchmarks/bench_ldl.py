@@ -113,10 +113,11 @@ def main() -> None:
               best(lambda: kept.solve(b), a.repeat)]
         x = kept.solve(b)
         res = np.linalg.norm(A @ x - b) / np.linalg.norm(b)
+        res_q = np.linalg.norm(A @ q.solve(b) - b) / np.linalg.norm(b)
         fills = (q.factors()[0].nnz, 4 * fresh.fill, 4 * kept.fill)
         rows.append(t + list(fills))
         print(f"{n:6d} " + " ".join(f"{1e3 * v:14.3f}" for v in t) + " " + " ".join(f"{v:11d}" for v in fills)
-              + f"  (residual {res:.0e})")
+              + f"  (residuals: block {res:.0e}, qdldl {res_q:.0e})")
     med = np.median(np.array(rows), axis=0)
     print(f"{'median':>6} " + " ".join(f"{1e3 * v:14.3f}" for v in med[:7]) + " " + " ".join(f"{v:11.0f}" for v in med[7:]))
     print(f"a new pattern: qdldl {1e3 * med[0]:.2f} ms, block (kept ordering) {1e3 * (med[2] + med[4]):.2f} ms "

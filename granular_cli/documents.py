@@ -296,6 +296,9 @@ class Scene(Document):
     seed: int = Field(default=0, ge=0)
     perturbation_mm: float = Field(default=1e-3, ge=0, description="seeded rigid jitter of every body (breaks symmetric starts)")
     snapshot_every: int = Field(default=5, ge=1)
+    hard_particles: Literal["auto", "deformable"] = Field(
+        default="auto", description="auto: rigid when E_hard / E0_soft ≥ 100, else meshed and elastic; "
+        "deformable: always meshed and elastic (to check the rigid assumption)")
 
 
 register_document("scene", Scene)

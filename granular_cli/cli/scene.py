@@ -36,6 +36,9 @@ def scene(
     position_scatter: float = typer.Option(0.0, "--position-scatter", help="Imperfections: std of each centre "
                                            "coordinate, mm (0 ≤ s ≤ a quarter of the smallest radius)."),
     seed: int = typer.Option(0, "--seed", help="Seed of the symmetry-breaking jitter and of the imperfections."),
+    hard_particles: str = typer.Option("auto", "--hard-particles", help="auto: hard discs rigid when E_hard/E0_soft "
+                                       "≥ 100, else meshed and elastic; deformable: always meshed (to check the rigid "
+                                       "assumption)."),
     force: bool = typer.Option(False, "--force", help="Overwrite an existing output."),
     json_out: bool = typer.Option(False, "--json", help="Print the scene as JSON as well."),
 ):
@@ -45,7 +48,8 @@ def scene(
 
     --radius-scatter and --position-scatter add seeded imperfections (Monte-Carlo
     robustness: vary --seed); in a fixture the trimmed pieces are trimmed again from their
-    scattered discs.
+    scattered discs.  Hard discs are rigid unless their material is less than 100x stiffer
+    than the soft one, or --hard-particles deformable asks for them meshed and elastic.
 
     Example:  granular scene design.json --cells 1x1 --strain -0.3 -o scene.json
               granular scene specimen.json --strain -0.2 -o fixture.json
@@ -58,6 +62,8 @@ def scene(
     from ..sim import FIXTURE_MAX_ITERATIONS, FIXTURE_RINGS, scene_from_design, scene_from_specimen
 
     check_writable(output, force=force)
+    if hard_particles not in ("auto", "deformable"):
+        raise InputError(f"--hard-particles = {hard_particles!r}; valid: auto, deformable")
     m1, m2 = parse_cells(cells)
     if strain is not None:
         check_finite("--strain", strain, valid="-0.6 ≤ ε < 0")
@@ -80,6 +86,7 @@ def scene(
                                  strain=strain, unload=unload, **step, mu=mu,
                                  mu_wall=mu if mu_wall is None else mu_wall, resolution=res,
                                  imperfections=imperfections, seed=seed)
+        sc = sc.model_copy(update={"hard_particles": hard_particles})
         write_text(output, sc.to_json(), force=force)
         if json_out:
             return print_json(sc.model_dump(mode="json"))
@@ -91,6 +98,7 @@ def scene(
     sc = scene_from_design(design, get_material(design.soft_material), get_material(design.hard_material),
                            cells=(m1, m2), strain=strain, unload=unload, **step, mu=mu,
                            resolution=SceneResolution(rings=rings), imperfections=imperfections, seed=seed)
+    sc = sc.model_copy(update={"hard_particles": hard_particles})
     write_text(output, sc.to_json(), force=force)
     if json_out:
         return print_json(sc.model_dump(mode="json"))

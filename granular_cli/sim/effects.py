@@ -14,7 +14,8 @@ unloading              the strain path returns             path
 imperfections          the scene lists some                imperfections
 friction               μ > 0                               friction (hard discs then turn: layout)
 walls                  fixture scenes                      fixture_space.FixtureSpace, walls
-deformable-hard        E_hard / E0_soft < RIGID_RATIO       — unsupported
+deformable-hard        E_hard / E0_soft < RIGID_RATIO,      elasticity (a second piece, the hard discs
+                       or hard_particles = "deformable"     meshed like the soft ones), soft_contact
 =====================  =================================  ==========================
 """
 
@@ -22,8 +23,10 @@ from __future__ import annotations
 
 from ..documents import Scene, SceneMaterial
 from ..errors import InputError
+from .hyperelastic import MooneyRivlinPS
 
-__all__ = ["RIGID_RATIO", "UnsupportedEffectError", "has_friction", "derive_effects", "soft_shear_modulus", "small_strain_modulus"]
+__all__ = ["RIGID_RATIO", "UnsupportedEffectError", "has_friction", "derive_effects", "hard_is_deformable",
+           "plane_stress_material", "soft_shear_modulus", "small_strain_modulus"]
 
 #: Hard discs are treated as rigid when E_hard / E0_soft is at least this.  At 100:1
 #: a hard disc's strain is ~1 % of the soft discs' for the same contact force, below
@@ -61,13 +64,11 @@ def derive_effects(scene: Scene) -> tuple[str, ...]:
     if soft.D1_per_MPa is None or soft.D1_per_MPa <= 0:
         raise UnsupportedEffectError(f"soft material {soft.name!r}: D1 = {soft.D1_per_MPa} — the plane-stress "
                                      "kernel needs a compressible model (D1 > 0)")
-    ratio = small_strain_modulus(hard) / small_strain_modulus(soft)
-    if ratio < RIGID_RATIO:
-        raise UnsupportedEffectError(f"effect 'deformable-hard' (E_hard/E_soft = {ratio:.3g} < {RIGID_RATIO:g}) "
-                                     "is not supported; valid: a hard material at least "
-                                     f"{RIGID_RATIO:g}x stiffer than the soft one")
+    deformable = hard_is_deformable(scene)
+    if deformable:
+        plane_stress_material(hard, "hard")                # refuses a material the kernel cannot take
     space = "walls" if scene.geometry == "fixture" else "periodic-cell"
-    effects = ["contact", "soft-hyperelastic", space, "rigid-hard"]
+    effects = ["contact", "soft-hyperelastic", space, "deformable-hard" if deformable else "rigid-hard"]
     path = scene.loading.path
     if any(abs(b) < abs(a) for a, b in zip((0.0,) + path[:-1], path)):
         effects.append("unloading")
@@ -76,6 +77,32 @@ def derive_effects(scene: Scene) -> tuple[str, ...]:
     if has_friction(scene):
         effects.append("friction")
     return tuple(effects)
+
+
+def hard_is_deformable(scene: Scene) -> bool:
+    """Whether the hard discs are meshed and elastic (effect ``deformable-hard``): when the
+    scene asks for it (``hard_particles = "deformable"``) or when E_hard / E0_soft is below
+    ``RIGID_RATIO``."""
+    if scene.hard_particles == "deformable":
+        return True
+    return small_strain_modulus(scene.hard_material) / small_strain_modulus(scene.soft_material) < RIGID_RATIO
+
+
+def plane_stress_material(m: SceneMaterial, role: str = "soft") -> MooneyRivlinPS:
+    """The plane-stress Mooney–Rivlin model of ``m`` for the element kernel.  A
+    linear-elastic material (a deformable hard disc) becomes the compressible neo-Hookean
+    solid with its small-strain moduli, C10 = G/2 and D1 = 2/K: the same response to first
+    order in the strain, which is small in a disc stiffer than the soft ones."""
+    if m.model == "linear-elastic":
+        if m.E_MPa is None or m.nu is None or not (m.E_MPa > 0 and -1.0 < m.nu < 0.5):
+            raise UnsupportedEffectError(f"{role} material {m.name!r}: linear-elastic E = {m.E_MPa}, ν = {m.nu}; "
+                                         "valid for a deformable disc: E > 0 and -1 < ν < 0.5 (compressible)")
+        G, K = m.E_MPa / (2.0 * (1.0 + m.nu)), m.E_MPa / (3.0 * (1.0 - 2.0 * m.nu))
+        return MooneyRivlinPS(0.5 * G, 0.0, 2.0 / K)
+    if m.D1_per_MPa is None or m.D1_per_MPa <= 0:
+        raise UnsupportedEffectError(f"{role} material {m.name!r}: D1 = {m.D1_per_MPa} — the plane-stress "
+                                     "kernel needs a compressible model (D1 > 0)")
+    return MooneyRivlinPS(m.C10_MPa, m.C01_MPa or 0.0, m.D1_per_MPa)
 
 
 def has_friction(scene: Scene) -> bool:

@@ -14,22 +14,25 @@ import numpy as np
 from .evaluation import Evaluation, block_triplets, point_dofs
 from .hyperelastic import _L3_MAXIT, _L3_TOL, MooneyRivlinPS
 from .kernels import element_loop
+from .effects import plane_stress_material
 from .layout import Layout
 
-__all__ = ["SoftElasticity"]
+__all__ = ["SoftElasticity", "elastic_pieces"]
 
 
 class SoftElasticity:
-    """Energy piece of every soft disc in ``layout`` (effect ``soft-hyperelastic``)."""
+    """Energy piece of the meshed bodies ``bodies`` of ``layout`` (default: every one) in
+    ``material``: the soft discs (effect ``soft-hyperelastic``), or with ``name =
+    "deformable-hard"`` the meshed hard discs in theirs."""
 
-    name = "soft-hyperelastic"
     fixed_pattern = True        # the same Hessian index arrays every evaluation (System caches their pattern)
 
-    def __init__(self, layout: Layout, material: MooneyRivlinPS):
-        self.material = material
+    def __init__(self, layout: Layout, material: MooneyRivlinPS, bodies=None, name: str = "soft-hyperelastic"):
+        self.material, self.name = material, name
         self.n_dof = layout.n_dof
         X = layout.reference_points()
-        tri = (np.arange(layout.n_soft)[:, None, None] * layout.n_mesh + layout.mesh.triangles[None]).reshape(-1, 3)
+        bodies = np.arange(layout.n_soft) if bodies is None else np.asarray(bodies, dtype=np.int64)
+        tri = (bodies[:, None, None] * layout.n_mesh + layout.mesh.triangles[None]).reshape(-1, 3)
         Xe = X[tri]                                   # (m, 3, 2)
         D = np.stack([Xe[:, 1] - Xe[:, 0], Xe[:, 2] - Xe[:, 0]], axis=2)   # (m, 2, 2) columns = edges
         Dinv = np.linalg.inv(D)
@@ -90,3 +93,13 @@ class SoftElasticity:
     def thickness_stretch(self) -> np.ndarray | None:
         """(m,) λ3 of the last evaluation (plane stress): a copy — the loop overwrites its own."""
         return None if self._l3 is None else self._l3.copy()
+
+
+def elastic_pieces(scene, layout: Layout) -> list[SoftElasticity]:
+    """The soft bodies in the soft material (``soft-hyperelastic``) and, when the hard discs
+    are meshed (``layout.hard_bodies``), those in the hard one (``deformable-hard``)."""
+    pieces = [SoftElasticity(layout, plane_stress_material(scene.soft_material), np.arange(layout.n_soft_bodies))]
+    if layout.hard_bodies:
+        pieces.append(SoftElasticity(layout, plane_stress_material(scene.hard_material, "hard"),
+                                     np.arange(layout.n_soft_bodies, layout.n_soft), name="deformable-hard"))
+    return pieces

@@ -15,12 +15,11 @@ import numpy as np
 from ..documents import Scene
 from ..errors import InputError
 from ..fabrication.trimming import disc_box_area, overhangs, piece_outline
-from .effects import has_friction, soft_shear_modulus
+from .effects import hard_is_deformable, has_friction, soft_shear_modulus
+from .elasticity import elastic_pieces
 from .friction import Friction
-from .elasticity import SoftElasticity
 from .fixture_space import FixtureSpace
 from .hard_contact import HardHardContact, NodeCircleContact
-from .hyperelastic import MooneyRivlinPS
 from .imperfections import apply_imperfections
 from .layout import Layout
 from .mesh import disc_mesh
@@ -120,24 +119,28 @@ def build_fixture_system(scene: Scene) -> tuple[System, np.ndarray]:
     bodies, hard_c, hard_r, unit = _bodies(scene, res.rings)
     if not bodies:
         raise InputError("scene has no soft (L) disc or part; the simulator needs at least one")
+    n_meshed_hard = 0
+    if hard_is_deformable(scene):                      # the hard discs meshed, after the soft bodies
+        bodies = bodies + [c + r * unit.nodes for c, r in zip(hard_c, hard_r)]
+        n_meshed_hard, hard_c, hard_r = len(hard_r), np.zeros((0, 2)), np.zeros(0)
     soft_ref = np.vstack(bodies)
     centres = np.array([b[0] for b in bodies])
     bound = np.array([np.linalg.norm(b - b[0], axis=1).max() for b in bodies])
-    layout = Layout(unit, centres, bound, hard_c, hard_r, soft_reference=soft_ref, rotations=has_friction(scene))
+    layout = Layout(unit, centres, bound, hard_c, hard_r, soft_reference=soft_ref,
+                    rotations=has_friction(scene) and not n_meshed_hard, hard_bodies=n_meshed_hard)
     space = FixtureSpace(W0, H0)
-    m = scene.soft_material
-    material = MooneyRivlinPS(m.C10_MPa, m.C01_MPa or 0.0, m.D1_per_MPa)
-    G0 = soft_shear_modulus(m)
+    G0 = soft_shear_modulus(scene.soft_material)
     R = _mean_soft_radius(scene)
     h = 2.0 * np.pi * R / len(unit.boundary)
     k_node = np.full(len(unit.boundary), res.penalty * G0)
     margin = 0.25 * R
     w_soft, w_hard = res.smoothing * h / res.penalty, res.smoothing * h / res.penalty_hard
-    contact = [NodeCircleContact(layout, space, k_node, margin, w_soft),
-               HardHardContact(layout, space, res.penalty_hard * G0, margin, w_hard),
-               NodeSegmentContact(layout, space, k_node, margin, depth=0.25 * R, width=w_soft)]
+    contact = [NodeSegmentContact(layout, space, k_node, margin, depth=0.25 * R, width=w_soft)]
+    if layout.n_hard:
+        contact[:0] = [NodeCircleContact(layout, space, k_node, margin, w_soft),
+                       HardHardContact(layout, space, res.penalty_hard * G0, margin, w_hard)]
     walls = Walls(layout, space, res.penalty * G0, res.penalty_hard * G0, w_soft)
-    pieces = [SoftElasticity(layout, material), *contact, walls]
+    pieces = [*elastic_pieces(scene, layout), *contact, walls]
     if has_friction(scene):
         pieces.append(Friction(space, [(c, scene.mu_particle) for c in contact] + [(walls, scene.mu_wall)],
                                eps=h / res.penalty))
@@ -168,11 +171,11 @@ def fixture_pattern_matcher(scene: Scene, layout: Layout, space: FixtureSpace, i
 
     n_full = sum(1 for d in scene.discs if d.kind == "L")
     R = max([d.radius for d in scene.discs if d.kind == "L"] + [p.radius for p in scene.parts])
-    r = float(layout.hard_radii.max()) if layout.n_hard else 0.0
+    r = float(layout.hard_disc_radii.max()) if layout.n_hard_discs else 0.0
     reach = 2.0 * R + r
     theta = float(scene.source.get("theta_deg", 90.0))
     full_centres = layout.centre_nodes()[:n_full]
-    hard = layout.hard_points()
+    hard = layout.hard_disc_points()
 
     def match(x: np.ndarray, F: np.ndarray) -> float:
         c = x[hard]

@@ -37,6 +37,11 @@ class Layout:
     hard_radii: np.ndarray
     soft_reference: np.ndarray | None = None
     rotations: bool = False
+    hard_bodies: int = 0
+
+    # ``hard_bodies`` > 0 (effect ``deformable-hard``): the hard discs are meshed — the last
+    # ``hard_bodies`` soft bodies, with ``hard_centres`` / ``hard_radii`` empty.  The
+    # observables read the hard discs through ``disc_centres`` / ``disc_radii`` either way.
 
     @property
     def n_mesh(self) -> int:
@@ -92,7 +97,30 @@ class Layout:
         return np.arange(self.n_soft) * self.n_mesh
 
     def hard_points(self) -> np.ndarray:
+        """(n_hard,) global point index of each rigid hard disc's centre."""
         return self.n_soft_nodes + np.arange(self.n_hard)
+
+    @property
+    def n_hard_discs(self) -> int:
+        """Hard discs, rigid or meshed."""
+        return self.hard_bodies or self.n_hard
+
+    def hard_disc_points(self) -> np.ndarray:
+        """(n_hard_discs,) the point that stands for each hard disc's centre: a rigid disc's
+        centre, or a meshed one's centre node."""
+        if self.hard_bodies:
+            return self.centre_nodes()[self.n_soft - self.hard_bodies:]
+        return self.hard_points()
+
+    @property
+    def hard_disc_radii(self) -> np.ndarray:
+        """(n_hard_discs,) mm, rigid or meshed."""
+        return self.soft_radii[self.n_soft - self.hard_bodies:] if self.hard_bodies else self.hard_radii
+
+    @property
+    def n_soft_bodies(self) -> int:
+        """Meshed bodies of the soft material (the meshed hard discs are the others)."""
+        return self.n_soft - self.hard_bodies
 
     def rotation_points(self) -> np.ndarray:
         """(n_hard,) global point index of each hard disc's rotation (−1 without ``rotations``)."""

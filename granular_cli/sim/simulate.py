@@ -21,12 +21,11 @@ from ..documents import Scene
 from ..errors import InputError, SolverError
 from ..geometry.loading import applied_gradient, loading_frame
 from . import minimiser
-from .effects import derive_effects, has_friction, soft_shear_modulus
-from .elasticity import SoftElasticity
+from .effects import derive_effects, hard_is_deformable, has_friction, soft_shear_modulus
+from .elasticity import elastic_pieces
 from .fixture import build_fixture_system, fixture_pattern_matcher
 from .friction import Friction
 from .hard_contact import HardHardContact, NodeCircleContact
-from .hyperelastic import MooneyRivlinPS
 from .imperfections import apply_imperfections
 from .layout import Layout
 from .mesh import disc_mesh
@@ -145,24 +144,27 @@ def build_system(scene: Scene) -> tuple[System, np.ndarray]:
         raise InputError("scene has no soft (L) disc; the simulator needs at least one")
     res = scene.resolution
     mesh = disc_mesh(1.0, res.rings)
-    layout = Layout(mesh, disc_c[soft], disc_r[soft], disc_c[hard], disc_r[hard], rotations=has_friction(scene))
+    if hard_is_deformable(scene):                      # the hard discs meshed, after the soft ones
+        layout = Layout(mesh, np.vstack([disc_c[soft], disc_c[hard]]), np.concatenate([disc_r[soft], disc_r[hard]]),
+                        np.zeros((0, 2)), np.zeros(0), hard_bodies=int(hard.sum()))
+    else:
+        layout = Layout(mesh, disc_c[soft], disc_r[soft], disc_c[hard], disc_r[hard], rotations=has_friction(scene))
     L0 = np.column_stack([scene.a1, scene.a2])
     if abs(np.linalg.det(L0)) <= 0:
         raise InputError(f"scene cell a1 = {scene.a1}, a2 = {scene.a2} is degenerate")
     space = PeriodicCell(L0)
-    m = scene.soft_material
-    material = MooneyRivlinPS(m.C10_MPa, m.C01_MPa or 0.0, m.D1_per_MPa)
-    G0 = soft_shear_modulus(m)
-    R = float(layout.soft_radii.mean())
+    G0 = soft_shear_modulus(scene.soft_material)
+    R = float(layout.soft_radii[: layout.n_soft_bodies].mean())
     h = 2.0 * np.pi * R / len(mesh.boundary)
     k_node = np.full(len(mesh.boundary), res.penalty * G0)      # per boundary node (uniform ring)
     margin = 0.25 * R
     # smoothing width of the contact law: the penetration a node force G0·h causes
     w_soft, w_hard = res.smoothing * h / res.penalty, res.smoothing * h / res.penalty_hard
-    contact = [NodeCircleContact(layout, space, k_node, margin, w_soft),
-               HardHardContact(layout, space, res.penalty_hard * G0, margin, w_hard),
-               NodeSegmentContact(layout, space, k_node, margin, depth=0.25 * R, width=w_soft)]
-    pieces = [SoftElasticity(layout, material), *contact]
+    contact = [NodeSegmentContact(layout, space, k_node, margin, depth=0.25 * R, width=w_soft)]
+    if layout.n_hard:
+        contact[:0] = [NodeCircleContact(layout, space, k_node, margin, w_soft),
+                       HardHardContact(layout, space, res.penalty_hard * G0, margin, w_hard)]
+    pieces = [*elastic_pieces(scene, layout), *contact]
     if has_friction(scene):
         pieces.append(Friction(space, [(c, scene.mu_particle) for c in contact], eps=h / res.penalty))
     system = System(layout, space, pieces)
@@ -266,7 +268,7 @@ def simulate(scene: Scene, progress=None) -> Result:
     system.pinned = np.flatnonzero(~free)
     theta = scene.loading.theta_deg
     Q = loading_frame(theta)
-    hard_idx = layout.hard_points()
+    hard_idx, hard_r = layout.hard_disc_points(), layout.hard_disc_radii     # rigid or meshed (centre nodes)
     out = {k: [] for k in ("strain", "stress", "P", "op", "paired", "gap", "conv", "it", "hist", "match", "partners")}
     goal = _target(scene)
     match = _matcher(scene, layout, space, goal)
@@ -311,13 +313,13 @@ def simulate(scene: Scene, progress=None) -> Result:
         if not np.all(np.isfinite(x)):
             raise SolverError(f"positions became non-finite at ε = {eps:.4f}")
         P = macro_stress(system.dW_dF(x), space)
-        dimer, paired, gap = order_parameter(x[hard_idx], layout.hard_radii, space, F_prev) \
-            if layout.n_hard > 1 or (layout.n_hard == 1) else (0.0, 0.0, np.inf)
+        dimer, paired, gap = order_parameter(x[hard_idx], hard_r, space, F_prev) \
+            if layout.n_hard_discs else (0.0, 0.0, np.inf)
         if goal is not None:
             initial, final, chi, n_partners = goal
             out["match"].append(match(x, F_prev))
             if n_partners:
-                counts, _ = partner_counts(x[hard_idx], layout.hard_radii, space, F_prev)
+                counts, _ = partner_counts(x[hard_idx], hard_r, space, F_prev)
                 out["partners"].append(float(np.mean(counts == n_partners)))
         out["strain"].append(eps)
         out["stress"].append(loading_stress(P, Q)[0, 0])
@@ -355,7 +357,8 @@ def _matcher(scene: Scene, layout: Layout, space, goal):
     initial, final, chi, _ = goal
     if not space.periodic:
         return fixture_pattern_matcher(scene, layout, space, initial, final, chi)
-    return lambda x, F: pattern_match(x[layout.centre_nodes()], x[layout.hard_points()], space.lattice(F),
+    soft, hard = layout.centre_nodes()[: layout.n_soft_bodies], layout.hard_disc_points()
+    return lambda x, F: pattern_match(x[soft], x[hard], space.lattice(F),
                                       F, initial, final, chi)
 
 

@@ -34,8 +34,10 @@ def snapshot(result, index: int, fmt: str = "png", images: int = 1) -> bytes:
         for n2 in range(-images, images + 1):
             s = lat @ np.array([n1, n2])
             alpha = 1.0 if n1 == n2 == 0 else 0.35
-            for b in range(L.n_soft):
-                ax.add_patch(Polygon(x[bn[b]] + s, closed=True, fc="#9ecae1", ec="#3182bd", lw=0.6, alpha=alpha))
+            for b in range(L.n_soft):         # the meshed hard discs (deformable-hard) in the hard colour
+                hard = b >= L.n_soft_bodies
+                ax.add_patch(Polygon(x[bn[b]] + s, closed=True, fc="#636363" if hard else "#9ecae1",
+                                     ec="k" if hard else "#3182bd", lw=0.5 if hard else 0.6, alpha=alpha))
             for h in range(L.n_hard):
                 ax.add_patch(Circle(x[hp[h]] + s, L.hard_radii[h], fc="#636363", ec="k", lw=0.5, alpha=alpha))
     cell = np.array([[0, 0], lat[:, 0], lat[:, 0] + lat[:, 1], lat[:, 1], [0, 0]])

@@ -40,6 +40,8 @@ def step_limit(layout: Layout, h: float) -> float:
     of the contacts valid over it — a quarter rather than a half cut the iterations by 7–22 %
     (the specimen at 4 rings, μ = 0 and 0.1 over three seeds; the unit cell 224 → 192,
     178 → 173) with σ_eng unchanged to the run-to-run scatter (docs/sim.md)."""
+    if layout.hard_bodies:                # meshed hard discs: their own (finer) node spacing
+        return STEP_FRACTION * min(h, 2.0 * np.pi * float(layout.hard_disc_radii.min()) / len(layout.mesh.boundary))
     return STEP_FRACTION * min(h, float(layout.hard_radii.min()) if layout.n_hard else h)
 
 

@@ -142,3 +142,20 @@ def test_d_strain_defaults_by_scene_kind_and_refuses_bad_values(cli, tmp_path):
             r = cli("scene", src, "--strain", "-0.02", "--d-strain", bad, "-o", target)
             assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--d-strain" in r.stderr, r.stderr
             assert "Traceback" not in r.stderr and not target.exists()
+
+
+def test_hard_particles_deformable_meshes_the_hard_discs_and_a_bad_value_is_refused(cli, tmp_path):
+    d, s = tmp_path / "design.json", tmp_path / "scene.json"
+    assert cli("design", "-o", d).returncode == 0
+    r = cli("scene", d, "--strain", "-0.04", "--d-strain", "0.02", "--hard-particles", "deformable", "-o", s)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(s.read_text())["hard_particles"] == "deformable"
+    r = cli("simulate", s, "--json")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert "deformable-hard" in out["effects"] and "rigid-hard" not in out["effects"]
+    r = cli("simulate", s)
+    assert r.returncode == 0 and "deformable-hard" in r.stdout
+    r = cli("scene", d, "--hard-particles", "elastic", "-o", tmp_path / "bad.json")
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "elastic" in r.stderr and "auto, deformable" in r.stderr
+    assert not (tmp_path / "bad.json").exists()

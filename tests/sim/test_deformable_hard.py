@@ -1,0 +1,98 @@
+"""Effect ``deformable-hard``: hard discs meshed and elastic, below the rigid ratio or on request."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from granular_cli.fabrication import make_specimen
+from granular_cli.geometry.design import make_design
+from granular_cli.materials import shipped_material
+from granular_cli.sim import derive_effects, scene_from_design, scene_from_specimen, simulate
+from granular_cli.sim.effects import RIGID_RATIO, UnsupportedEffectError, plane_stress_material
+from granular_cli.sim.simulate import build_system
+
+DM60, VERO = shipped_material("DM60"), shipped_material("VeroWhite")
+
+
+def _hard(E: float, nu: float = 0.4):
+    """VeroWhite's record with another modulus (a stiff elastomer or a soft plastic)."""
+    return VERO.model_copy(update={"name": f"hard-E{E:g}", "E_MPa": E, "nu": nu})
+
+
+def _cell(hard, strain=-0.2, mu=0.0, mode="auto", rings=8):
+    from granular_cli.documents import SceneResolution
+
+    sc = scene_from_design(make_design(), DM60, hard, strain=strain, mu=mu, resolution=SceneResolution(rings=rings))
+    return sc.model_copy(update={"hard_particles": mode})
+
+
+def test_the_effect_follows_the_stiffness_ratio_or_the_request():
+    assert "rigid-hard" in derive_effects(_cell(VERO))
+    assert "deformable-hard" in derive_effects(_cell(VERO, mode="deformable"))
+    E_soft = 2.485                                 # DM60's small-strain modulus, MPa (the database's E0)
+    assert "deformable-hard" in derive_effects(_cell(_hard(0.99 * RIGID_RATIO * E_soft)))
+    assert "rigid-hard" in derive_effects(_cell(_hard(1.01 * RIGID_RATIO * E_soft)))
+    with pytest.raises(UnsupportedEffectError, match="ν = 0.5"):
+        derive_effects(_cell(_hard(25.0, nu=0.5)))          # incompressible: no plane-stress kernel for it
+
+
+@pytest.mark.parametrize("E, nu", [(25.0, 0.4), (2000.0, 0.3), (10.0, 0.0)])
+def test_a_linear_elastic_disc_gets_its_small_strain_moduli(E, nu):
+    """plane_stress_material of a linear-elastic record: simple shear P12 = G γ and equibiaxial
+    plane stress P11 = E/(1 − ν) δ at γ = δ = 1e-5 (tolerance 1e-3 relative: the second-order
+    terms are O(δ))."""
+    m = plane_stress_material(scene_from_design(make_design(), DM60, _hard(E, nu)).hard_material, "hard")
+    G = E / (2.0 * (1.0 + nu))
+    g = 1e-5
+    _, P, _, _ = m.response(np.array([[[1.0, g], [0.0, 1.0]]]), order=1)
+    assert P[0, 0, 1] == pytest.approx(G * g, rel=1e-3)
+    _, P, _, _ = m.response(np.array([np.eye(2) * (1.0 + g)]), order=1)
+    assert P[0, 0, 0] == pytest.approx(E / (1.0 - nu) * g, rel=1e-3)
+
+
+def test_meshed_hard_discs_are_soft_bodies_in_their_own_material():
+    system, x = build_system(_cell(_hard(25.0)))
+    L = system.layout
+    assert L.n_hard == 0 and L.hard_bodies == 2 and L.n_soft == 3       # the paper's cell: 1 soft, 2 hard discs
+    names = [p.name for p in system.pieces]
+    assert names.count("soft-hyperelastic") == 1 and names.count("deformable-hard") == 1
+    assert "contact" in names and len(names) == 3                        # soft contact only: no rigid circles
+    radii = L.hard_disc_radii
+    np.testing.assert_allclose(np.linalg.norm(x[L.boundary_nodes()[1]] - x[L.centre_nodes()[1]], axis=1),
+                               radii[0], rtol=1e-12, atol=2e-3)          # the ring on the radius (jitter 1e-3)
+
+
+def test_a_meshed_hard_disc_as_stiff_as_verowhite_behaves_like_the_rigid_one():
+    """The rigid model is the limit of the meshed one: VeroWhite meshed against rigid, to −0.2 —
+    the same outcome (pairing, first touch within one increment) and σ_eng(−0.2) within 6 %
+    (measured 3.7 %; the rest of the difference is the 48-gon's contact against the soft nodes
+    instead of the exact circle's)."""
+    rigid, meshed = simulate(_cell(VERO)), simulate(_cell(VERO, mode="deformable"))
+    assert meshed.converged.all() and "deformable-hard" in meshed.effects
+    assert meshed.transformed == rigid.transformed
+    assert abs(meshed.first_touch_strain() - rigid.first_touch_strain()) <= 0.0101
+    assert meshed.stress_MPa[-1] == pytest.approx(rigid.stress_MPa[-1], rel=0.06)
+
+
+def test_softer_hard_discs_carry_less_and_deform():
+    """A hard material 10x stiffer than DM60 (E = 25 MPa): every increment converged, the
+    energy non-increasing within each, and the cell softer after the hard discs touch than
+    with rigid ones (the discs flatten where they press)."""
+    rigid, soft = simulate(_cell(VERO, strain=-0.25)), simulate(_cell(_hard(25.0), strain=-0.25))
+    assert soft.converged.all() and np.all(np.isfinite(soft.stress_MPa))
+    for hist in soft.energy_histories:                 # each increment's solves (a cut-back has several)
+        for h in hist:
+            assert np.all(np.diff(h) <= 1e-12 * max(1.0, abs(h[0])))
+    assert abs(soft.stress_MPa[-1]) < abs(rigid.stress_MPa[-1])
+    assert soft.timings["deformable-hard"] > 0.0
+
+
+def test_a_fixture_with_meshed_hard_discs_runs():
+    """A 2x1 specimen in its fixture with meshed hard discs (and wall friction) to ε = −0.03."""
+    spec = make_specimen(make_design(), (2, 1))
+    sc = scene_from_specimen(spec, DM60, _hard(25.0), strain=-0.03, d_strain=0.01, mu=0.1)
+    r = simulate(sc)
+    assert "deformable-hard" in r.effects and "walls" in r.effects and "friction" in r.effects
+    assert r.converged.all() and np.all(np.isfinite(r.stress_MPa)) and r.stress_MPa[-1] < 0
+    assert r.layout.hard_bodies == sum(d.kind == "S" for d in sc.discs)
