@@ -48,7 +48,10 @@ def small_strain_modulus(m: SceneMaterial) -> float:
     """Young's modulus at zero strain (MPa): 9KG/(3K + G) for the hyperelastic models."""
     if m.model == "linear-elastic":
         return m.E_MPa
-    G, K = soft_shear_modulus(m), 2.0 / m.D1_per_MPa
+    G = soft_shear_modulus(m)
+    if m.D1_per_MPa is None or m.D1_per_MPa <= 0:         # incompressible: E = 3G
+        return 3.0 * G
+    K = 2.0 / m.D1_per_MPa
     return 9.0 * K * G / (3.0 * K + G)
 
 

@@ -16,7 +16,7 @@ from ..documents import Scene
 from ..errors import InputError
 from ..fabrication.trimming import disc_box_area, overhangs, piece_outline
 from .effects import hard_is_deformable, has_friction, soft_shear_modulus
-from .elasticity import elastic_pieces
+from .elasticity import elastic_pieces, node_stiffness
 from .friction import Friction
 from .fixture_space import FixtureSpace
 from .hard_contact import HardHardContact, NodeCircleContact
@@ -94,8 +94,10 @@ def _moved_in(centres: np.ndarray, over: np.ndarray) -> np.ndarray:
 
 def _mean_soft_radius(scene: Scene) -> float:
     """R (mm): the mean radius of the soft discs and the trimmed pieces' discs, which sets the
-    boundary node spacing h = 2πR / (6·rings) of every soft body."""
-    return float(np.mean([d.radius for d in scene.discs if d.kind == "L"] + [p.radius for p in scene.parts]))
+    boundary node spacing h = 2πR / (6·rings) of every soft body (a scene of meshed hard discs
+    alone: theirs)."""
+    radii = [d.radius for d in scene.discs if d.kind == "L"] + [p.radius for p in scene.parts]
+    return float(np.mean(radii or [d.radius for d in scene.discs]))
 
 
 def _bodies(scene: Scene, n_rings: int):
@@ -117,12 +119,12 @@ def build_fixture_system(scene: Scene) -> tuple[System, np.ndarray]:
                          "with W0, H0 > 0 (the cavity)")
     res = scene.resolution
     bodies, hard_c, hard_r, unit = _bodies(scene, res.rings)
-    if not bodies:
-        raise InputError("scene has no soft (L) disc or part; the simulator needs at least one")
     n_meshed_hard = 0
     if hard_is_deformable(scene):                      # the hard discs meshed, after the soft bodies
         bodies = bodies + [c + r * unit.nodes for c, r in zip(hard_c, hard_r)]
         n_meshed_hard, hard_c, hard_r = len(hard_r), np.zeros((0, 2)), np.zeros(0)
+    if not bodies:
+        raise InputError("scene has no soft (L) disc or part; the simulator needs at least one meshed body")
     soft_ref = np.vstack(bodies)
     centres = np.array([b[0] for b in bodies])
     bound = np.array([np.linalg.norm(b - b[0], axis=1).max() for b in bodies])
@@ -135,11 +137,12 @@ def build_fixture_system(scene: Scene) -> tuple[System, np.ndarray]:
     k_node = np.full(len(unit.boundary), res.penalty * G0)
     margin = 0.25 * R
     w_soft, w_hard = res.smoothing * h / res.penalty, res.smoothing * h / res.penalty_hard
-    contact = [NodeSegmentContact(layout, space, k_node, margin, depth=0.25 * R, width=w_soft)]
+    k_bodies = node_stiffness(scene, layout, res.penalty, res.penalty_hard) if layout.hard_bodies else k_node
+    contact = [NodeSegmentContact(layout, space, k_bodies, margin, depth=0.25 * R, width=w_soft)]
     if layout.n_hard:
         contact[:0] = [NodeCircleContact(layout, space, k_node, margin, w_soft),
                        HardHardContact(layout, space, res.penalty_hard * G0, margin, w_hard)]
-    walls = Walls(layout, space, res.penalty * G0, res.penalty_hard * G0, w_soft)
+    walls = Walls(layout, space, k_bodies if layout.hard_bodies else res.penalty * G0, res.penalty_hard * G0, w_soft)
     pieces = [*elastic_pieces(scene, layout), *contact, walls]
     if has_friction(scene):
         pieces.append(Friction(space, [(c, scene.mu_particle) for c in contact] + [(walls, scene.mu_wall)],

@@ -22,7 +22,7 @@ from ..errors import InputError, SolverError
 from ..geometry.loading import applied_gradient, loading_frame
 from . import minimiser
 from .effects import derive_effects, hard_is_deformable, has_friction, soft_shear_modulus
-from .elasticity import elastic_pieces
+from .elasticity import elastic_pieces, node_stiffness
 from .fixture import build_fixture_system, fixture_pattern_matcher
 from .friction import Friction
 from .hard_contact import HardHardContact, NodeCircleContact
@@ -160,7 +160,8 @@ def build_system(scene: Scene) -> tuple[System, np.ndarray]:
     margin = 0.25 * R
     # smoothing width of the contact law: the penetration a node force G0·h causes
     w_soft, w_hard = res.smoothing * h / res.penalty, res.smoothing * h / res.penalty_hard
-    contact = [NodeSegmentContact(layout, space, k_node, margin, depth=0.25 * R, width=w_soft)]
+    k_bodies = node_stiffness(scene, layout, res.penalty, res.penalty_hard) if layout.hard_bodies else k_node
+    contact = [NodeSegmentContact(layout, space, k_bodies, margin, depth=0.25 * R, width=w_soft)]
     if layout.n_hard:
         contact[:0] = [NodeCircleContact(layout, space, k_node, margin, w_soft),
                        HardHardContact(layout, space, res.penalty_hard * G0, margin, w_hard)]

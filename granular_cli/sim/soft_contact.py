@@ -28,7 +28,10 @@ __all__ = ["NodeSegmentContact"]
 
 
 class NodeSegmentContact:
-    """Soft boundary nodes against other soft discs' boundaries (effect ``contact``)."""
+    """Soft boundary nodes against other soft discs' boundaries (effect ``contact``).
+
+    k_node : (nb,) stiffness per boundary node of the ring, the same in every body, or
+    (n_soft, nb) per body and node (meshed hard discs: their own material's scale)."""
 
     name = "contact"
 
@@ -53,7 +56,7 @@ class NodeSegmentContact:
         p = self.bn[i].ravel()
         jj = np.repeat(j, nb)
         nn = np.repeat(n, nb, axis=0)
-        kk = np.tile(self.k_node, len(i))
+        kk = self.k_node[i].ravel() if np.ndim(self.k_node) == 2 else np.tile(self.k_node, len(i))
         s = self.space.shifts(F_bar, nn)
         dist = np.linalg.norm(x[p] - s - x[L.centre_nodes()[jj]], axis=1)
         keep = dist < L.soft_radii[jj] * 1.05 + self.margin

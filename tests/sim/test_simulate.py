@@ -85,9 +85,15 @@ def test_effects_are_derived_from_the_scene():
 
 def test_unsupported_effects_are_errors_not_dropped():
     assert derive_effects(paper_scene(mu=0.1))[-1] == "friction"     # supported now (test_friction.py)
-    soft_hard = shipped_material("DM60")
-    with pytest.raises(UnsupportedEffectError, match="deformable-hard"):
-        derive_effects(scene_from_design(make_design(), SOFT, soft_hard))
+    soft_hard = shipped_material("DM60")                  # a hard disc as soft as the soft one: meshed (eighth session)
+    assert "deformable-hard" in derive_effects(scene_from_design(make_design(), SOFT, soft_hard))
+    incompressible = scene_from_design(make_design(), SOFT, soft_hard)
+    incompressible = incompressible.model_copy(update={"hard_material": incompressible.hard_material.model_copy(
+        update={"D1_per_MPa": None})})
+    with pytest.raises(UnsupportedEffectError, match="hard material 'DM60': D1 = None"):
+        derive_effects(incompressible)                     # meshed, it would need a compressible model
+    with pytest.raises(UnsupportedEffectError, match="soft material 'VeroWhite' is linear-elastic"):
+        derive_effects(scene_from_design(make_design(), shipped_material("VeroWhite"), soft_hard))
     # walls are a piece now (tests/sim/test_fixture.py); a periodic cell relabelled as a
     # fixture is no cavity and is refused when it is built, naming a1/a2
     fixture = paper_scene().model_copy(update={"geometry": "fixture"})
