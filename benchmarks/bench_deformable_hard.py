@@ -1,0 +1,122 @@
+"""Effect deformable-hard: meshed hard discs against rigid ones, and what they cost.
+
+Run:  python benchmarks/bench_deformable_hard.py [--mu 0] [--rings 8] [--moduli 25,100,250,2000]
+      [--ccx VEROWHITE.json] [--johnson]
+
+1. The paper's unit cell (DM60 with VeroWhite, χ = 0.4, θ = 30°) to ε = −0.2 with rigid hard
+   discs and with them meshed (``hard_particles = "deformable"``): wall time
+   (time.perf_counter, one run each after a warm-up), Newton iterations, dof, σ_eng at fixed
+   strains, first hard–hard touch, and the RMS difference of σ_eng between the two over
+   ε ∈ [0, −0.2] (relative to the rigid run's RMS); with ``--ccx`` (a ``ccx_reference.py``
+   result of the same μ, whose hard discs are deformable VeroWhite) the RMS difference of both.
+2. The same cell with hard discs of VeroWhite's record at other moduli (``--moduli``, MPa; a
+   ratio below 100 to DM60's 2.485 MPa meshes them by itself): σ_eng(−0.2), time, iterations.
+3. ``--johnson``: one meshed hard disc (R = 6 mm, ν = 0.4) between two rigid plates, against
+   Johnson's plane-stress line contact, at E = 25 and 100 MPa and 8 and 12 rings: the plate
+   force's error at δ/2R = 0.5 … 4 %.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+
+from granular_cli import one_blas_thread
+
+one_blas_thread()
+
+import numpy as np  # noqa: E402
+
+from granular_cli.documents import DiscDoc, Scene, SceneLoading, SceneResolution  # noqa: E402
+from granular_cli.geometry.design import make_design  # noqa: E402
+from granular_cli.materials import shipped_material  # noqa: E402
+from granular_cli.sim import scene_from_design, simulate  # noqa: E402
+from granular_cli.sim.accuracy import relative_rms  # noqa: E402
+from granular_cli.sim.scene import scene_material  # noqa: E402
+
+SOFT, VERO = shipped_material("DM60"), shipped_material("VeroWhite")
+MARKS = (-0.05, -0.1, -0.15, -0.2)
+
+
+def _hard(E: float):
+    return VERO.model_copy(update={"name": f"VeroWhite-E{E:g}", "E_MPa": E})
+
+
+def _cell(hard, mu: float, rings: int, mode: str = "auto"):
+    sc = scene_from_design(make_design(), SOFT, hard, strain=-0.2, mu=mu, resolution=SceneResolution(rings=rings))
+    return sc.model_copy(update={"hard_particles": mode})
+
+
+def _timed(scene):
+    simulate(scene)                                   # warm-up (compiled kernels, caches)
+    t = time.perf_counter()
+    r = simulate(scene)
+    return time.perf_counter() - t, r
+
+
+def _at(r, e):
+    return float(np.interp(e, r.strain[::-1], r.stress_MPa[::-1]))
+
+
+def _line(label, dt, r):
+    return (f"{label:<28} {dt:6.2f} s {int(r.iterations.sum()):5d} its {r.n_dof:5d} dof  σ_eng "
+            + " ".join(f"{_at(r, e):8.4f}" for e in MARKS) + f"  touch {r.first_touch_strain()}  "
+            f"converged {bool(r.converged.all())}")
+
+
+def johnson() -> None:
+    R = 6.0
+    print(f"\none meshed hard disc (R = {R:g} mm, ν = 0.4) between rigid plates: plate force / Johnson's − 1")
+    for E in (25.0, 100.0):
+        for rings in (8, 12):
+            sc = Scene(geometry="fixture", a1=(4 * R, 0.0), a2=(0.0, 2 * R),
+                       discs=(DiscDoc(kind="S", x=2 * R, y=R, radius=R),), thickness_mm=1.0,
+                       soft_material=scene_material(SOFT), hard_material=scene_material(_hard(E)),
+                       loading=SceneLoading(theta_deg=90.0, path=(-0.04,), d_strain=0.005),
+                       resolution=SceneResolution(rings=rings, max_iterations=200), snapshot_every=1)
+            r = simulate(sc)
+            out = []
+            for eps, f in zip(r.strain, -r.stress_MPa * 4 * R):
+                lo, hi = 1e-6, 1000.0
+                for _ in range(80):                   # invert Johnson's δ(f) by bisection
+                    mid = math.sqrt(lo * hi)
+                    a = math.sqrt(4 * mid * R / (math.pi * E))
+                    delta = 2 * mid / (math.pi * E) * (2 * math.log(4 * R / a) - 1)
+                    lo, hi = (mid, hi) if delta < -eps * 2 * R else (lo, mid)
+                out.append(f"{-100 * eps:.1f} %: {100 * (f / lo - 1):+.0f} %")
+            print(f"  E = {E:g} MPa, {rings} rings: " + ", ".join(out))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--mu", type=float, default=0.0)
+    ap.add_argument("--rings", type=int, default=8)
+    ap.add_argument("--moduli", default="25,100,250,2000", help="hard moduli to run, MPa (comma-separated)")
+    ap.add_argument("--ccx", default=None, help="a ccx_reference.py unit-cell result of the same μ")
+    ap.add_argument("--johnson", action="store_true")
+    a = ap.parse_args()
+    print(f"paper unit cell to ε = −0.2, μ = {a.mu:g}, {a.rings} rings; σ_eng MPa at ε = "
+          + ", ".join(f"{e:g}" for e in MARKS))
+    t_rigid, rigid = _timed(_cell(VERO, a.mu, a.rings))
+    t_mesh, meshed = _timed(_cell(VERO, a.mu, a.rings, "deformable"))
+    print(_line("VeroWhite rigid", t_rigid, rigid))
+    print(_line("VeroWhite meshed", t_mesh, meshed))
+    print(f"  meshed against rigid: RMS difference {100 * relative_rms(meshed.strain, meshed.stress_MPa, rigid.strain, rigid.stress_MPa):.1f} %, "
+          f"time {t_mesh / t_rigid:.1f}x")
+    if a.ccx:
+        with open(a.ccx, encoding="utf-8") as f:
+            ref = json.load(f)
+        for name, r in (("rigid", rigid), ("meshed", meshed)):
+            err = relative_rms(r.strain, r.stress_MPa, ref["strain"], ref["stress_MPa"])
+            print(f"  {name} against CalculiX {ref.get('mesh_mm')} mm (μ = {ref.get('mu')}): RMS {100 * err:.1f} %")
+    for E in (float(v) for v in a.moduli.split(",")):
+        dt, r = _timed(_cell(_hard(E), a.mu, a.rings))
+        print(_line(f"E_hard = {E:g} MPa ({E / 2.485:.0f}:1) {'meshed' if r.layout.hard_bodies else 'rigid'}", dt, r))
+    if a.johnson:
+        johnson()
+
+
+if __name__ == "__main__":
+    main()
