@@ -90,8 +90,8 @@ def simulate(
         c.print("fixture: σ_eng = plate force per mm of thickness / W0 (= F / (W0·T0)), ε = plate displacement / H0; "
                 "pairing over all hard discs, pattern match over the interior ones")
         c.print(f"the finite specimen's path branches (seed {sc.seed}): rerun with granular scene --seed N for the "
-                "spread — over three seeds at the defaults (4 rings, Δε = 0.02, μ = 0.1) σ_eng(−0.2) moved by 7 % "
-                "(−0.260 … −0.281 MPa) and the RMS difference to CalculiX by 1 point (10.6–11.6 %); at 6 rings the "
+                "spread — over three seeds at the defaults (4 rings, Δε = 0.02, μ = 0.1) σ_eng(−0.2) moved by 8 % "
+                "(−0.264 … −0.285 MPa) and the RMS difference to CalculiX by 1 point (11.5–12.4 %); at 6 rings the "
                 "branches differ more (docs/sim.md)")
     touch = result.first_touch_strain()
     c.print(f"first hard–hard touch: {'none' if touch is None else f'ε = {touch:.3f}'};  "
