@@ -45,8 +45,8 @@ def _hard(E: float):
 
 
 def _cell(hard, mu: float, rings: int, mode: str = "auto"):
-    sc = scene_from_design(make_design(), SOFT, hard, strain=-0.2, mu=mu, resolution=SceneResolution(rings=rings))
-    return sc.model_copy(update={"hard_particles": mode})
+    return scene_from_design(make_design(), SOFT, hard, strain=-0.2, mu=mu, resolution=SceneResolution(rings=rings),
+                             hard_particles=mode)
 
 
 def _timed(scene):

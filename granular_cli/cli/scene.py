@@ -85,8 +85,7 @@ def scene(
         sc = scene_from_specimen(doc, get_material(doc.soft_material), get_material(doc.hard_material),
                                  strain=strain, unload=unload, **step, mu=mu,
                                  mu_wall=mu if mu_wall is None else mu_wall, resolution=res,
-                                 imperfections=imperfections, seed=seed)
-        sc = sc.model_copy(update={"hard_particles": hard_particles})
+                                 imperfections=imperfections, seed=seed, hard_particles=hard_particles)
         write_text(output, sc.to_json(), force=force)
         if json_out:
             return print_json(sc.model_dump(mode="json"))
@@ -97,8 +96,8 @@ def scene(
     rings = rings or 8
     sc = scene_from_design(design, get_material(design.soft_material), get_material(design.hard_material),
                            cells=(m1, m2), strain=strain, unload=unload, **step, mu=mu,
-                           resolution=SceneResolution(rings=rings), imperfections=imperfections, seed=seed)
-    sc = sc.model_copy(update={"hard_particles": hard_particles})
+                           resolution=SceneResolution(rings=rings), imperfections=imperfections, seed=seed,
+                           hard_particles=hard_particles)
     write_text(output, sc.to_json(), force=force)
     if json_out:
         return print_json(sc.model_dump(mode="json"))

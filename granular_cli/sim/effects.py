@@ -47,6 +47,8 @@ def soft_shear_modulus(m: SceneMaterial) -> float:
 def small_strain_modulus(m: SceneMaterial) -> float:
     """Young's modulus at zero strain (MPa): 9KG/(3K + G) for the hyperelastic models."""
     if m.model == "linear-elastic":
+        if m.E_MPa is None or not m.E_MPa > 0:
+            raise UnsupportedEffectError(f"material {m.name!r}: linear-elastic E = {m.E_MPa}; valid: E > 0 (MPa)")
         return m.E_MPa
     G = soft_shear_modulus(m)
     if m.D1_per_MPa is None or m.D1_per_MPa <= 0:         # incompressible: E = 3G
@@ -105,6 +107,9 @@ def plane_stress_material(m: SceneMaterial, role: str = "soft") -> MooneyRivlinP
     if m.D1_per_MPa is None or m.D1_per_MPa <= 0:
         raise UnsupportedEffectError(f"{role} material {m.name!r}: D1 = {m.D1_per_MPa} — the plane-stress "
                                      "kernel needs a compressible model (D1 > 0)")
+    if m.C10_MPa is None or not m.C10_MPa + (m.C01_MPa or 0.0) > 0:
+        raise UnsupportedEffectError(f"{role} material {m.name!r}: C10 = {m.C10_MPa}, C01 = {m.C01_MPa}; valid: "
+                                     "C10 + C01 > 0 (a positive shear modulus)")
     return MooneyRivlinPS(m.C10_MPa, m.C01_MPa or 0.0, m.D1_per_MPa)
 
 

@@ -173,7 +173,7 @@ def fixture_pattern_matcher(scene: Scene, layout: Layout, space: FixtureSpace, i
     from .pattern_match import finite_pattern_match
 
     n_full = sum(1 for d in scene.discs if d.kind == "L")
-    R = max([d.radius for d in scene.discs if d.kind == "L"] + [p.radius for p in scene.parts])
+    R = max([d.radius for d in scene.discs if d.kind == "L"] + [p.radius for p in scene.parts] or [0.0])
     r = float(layout.hard_disc_radii.max()) if layout.n_hard_discs else 0.0
     reach = 2.0 * R + r
     theta = float(scene.source.get("theta_deg", 90.0))

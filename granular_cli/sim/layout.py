@@ -41,7 +41,12 @@ class Layout:
 
     # ``hard_bodies`` > 0 (effect ``deformable-hard``): the hard discs are meshed — the last
     # ``hard_bodies`` soft bodies, with ``hard_centres`` / ``hard_radii`` empty.  The
-    # observables read the hard discs through ``disc_centres`` / ``disc_radii`` either way.
+    # observables read the hard discs through ``hard_disc_points`` / ``hard_disc_radii``
+    # either way.
+
+    def __post_init__(self):
+        if self.hard_bodies and len(self.hard_centres):
+            raise ValueError("a layout's hard discs are rigid or meshed, not both")
 
     @property
     def n_mesh(self) -> int:

@@ -19,9 +19,11 @@ concise sparse Cholesky factorization package", ACM TOMS 31, 2005), by blocks: r
 has the nonzero pattern of the reach of row k of A in the elimination tree, and its values
 come from one sparse triangular solve with those rows.
 
-Input matrices are full symmetric CSC (both triangles) on a pattern given to ``analyse``,
-in the points' own numbering (dofs 2p, 2p + 1); nothing else is formed from them but the
-blocks of the permuted upper triangle.
+Input matrices are full symmetric CSC (both triangles, no duplicate entries) on a pattern
+given to ``analyse``, in the points' own numbering (dofs 2p, 2p + 1); only the blocks of the
+permuted upper triangle are read, so a matrix that is not symmetric is factored as the
+symmetric one those blocks make — ``minimiser.Factor`` checks every solve's residual against
+the matrix itself.
 """
 
 from __future__ import annotations
@@ -39,7 +41,7 @@ def _point_graph(Ap, Ai, n_pts):
     """The points' adjacency (CSC, full, with the diagonal) of a scalar pattern."""
     mark = np.full(n_pts, -1, dtype=np.int64)
     Gp = np.zeros(n_pts + 1, dtype=np.int64)
-    Gi = np.empty(Ai.shape[0], dtype=np.int32)
+    Gi = np.empty(Ai.shape[0] + n_pts, dtype=np.int32)    # every point's diagonal, even if not stored
     k = 0
     for J in range(n_pts):
         mark[J] = J
@@ -243,9 +245,13 @@ class BlockLDL:
 
     def factor(self, data: np.ndarray) -> bool:
         Cp, Ci, dest, parent, Lp = self._sym
+        if data.shape[0] != dest.shape[0]:
+            raise ValueError(f"BlockLDL.factor: {data.shape[0]} values for a pattern of {dest.shape[0]}")
         Li, Lx, Dinv = self._L
         return _numeric(Cp, Ci, dest, data, parent, Lp, Li, Lx, Dinv) < 0
 
     def solve(self, b: np.ndarray) -> np.ndarray:
+        if b.shape != (2 * self.n_pts,):
+            raise ValueError(f"BlockLDL.solve: b of shape {b.shape} for {2 * self.n_pts} dofs")
         Li, Lx, Dinv = self._L
         return _solve(self._sym[4], Li, Lx, Dinv, self.perm, b)

@@ -19,7 +19,8 @@ def scene_material(material) -> SceneMaterial:
 def scene_from_design(design: Design, soft, hard, *, cells: tuple[int, int] = (1, 1), strain: float | None = None,
                       unload: bool = False, d_strain: float = 0.01, mu: float = 0.0,
                       resolution: SceneResolution | None = None,
-                      imperfections: tuple[SceneImperfection, ...] = (), seed: int = 0) -> Scene:
+                      imperfections: tuple[SceneImperfection, ...] = (), seed: int = 0,
+                      hard_particles: str = "auto") -> Scene:
     """The unit-cell scene of ``design`` (its initial cell tiled m1 × m2).
 
     ``soft``, ``hard`` : material models (``granular_cli.materials``) for L and S discs.
@@ -27,6 +28,7 @@ def scene_from_design(design: Design, soft, hard, *, cells: tuple[int, int] = (1
     ``unload`` : return to ε = 0 after the target (reversibility).
     ``mu`` : particle–particle friction (the paper's FE used 0.1); μ > 0 brings in the
     ``friction`` effect (sim/friction.py).
+    ``hard_particles`` : "auto" (rigid when E_hard/E0_soft ≥ 100, else meshed) or "deformable".
     """
     m1, m2 = cells
     if m1 < 1 or m2 < 1:
@@ -51,5 +53,12 @@ def scene_from_design(design: Design, soft, hard, *, cells: tuple[int, int] = (1
         soft_material=scene_material(soft), hard_material=scene_material(hard),
         mu_particle=mu, mu_wall=0.0,
         loading=SceneLoading(theta_deg=design.theta_deg, path=path, d_strain=d_strain),
-        resolution=resolution or SceneResolution(), imperfections=tuple(imperfections), seed=seed,
+        resolution=resolution or SceneResolution(), imperfections=tuple(imperfections), seed=seed, hard_particles=_hard_particles(hard_particles),
     )
+
+
+def _hard_particles(value: str) -> str:
+    """``Scene.hard_particles``, checked with one clear message."""
+    if value not in ("auto", "deformable"):
+        raise InputError(f"hard_particles = {value!r}; valid: auto, deformable")
+    return value

@@ -14,7 +14,7 @@ import math
 
 from ..documents import DiscDoc, Scene, SceneLoading, ScenePart, SceneResolution, Specimen
 from ..errors import InputError
-from .scene import scene_material
+from .scene import _hard_particles, scene_material
 
 __all__ = ["scene_from_specimen", "FIXTURE_RINGS", "FIXTURE_MAX_ITERATIONS", "FIXTURE_D_STRAIN"]
 
@@ -43,7 +43,8 @@ FIXTURE_D_STRAIN = 0.02
 
 def scene_from_specimen(specimen: Specimen, soft, hard, *, strain: float | None = None, unload: bool = False,
                         d_strain: float = FIXTURE_D_STRAIN, mu: float = 0.0, mu_wall: float = 0.0,
-                        resolution: SceneResolution | None = None, imperfections=(), seed: int = 0) -> Scene:
+                        resolution: SceneResolution | None = None, imperfections=(), seed: int = 0,
+                        hard_particles: str = "auto") -> Scene:
     """The fixture scene of ``specimen`` (``fabrication.make_specimen``).
 
     ``soft``, ``hard`` : material models (``granular_cli.materials``).
@@ -52,6 +53,7 @@ def scene_from_specimen(specimen: Specimen, soft, hard, *, strain: float | None 
     ``resolution`` : default ``SceneResolution(rings=FIXTURE_RINGS, max_iterations=FIXTURE_MAX_ITERATIONS)``.
     ``imperfections`` : ``SceneImperfection``s (radius or position scatter); trimmed pieces are
     trimmed again from their scattered discs (``fixture``).
+    ``hard_particles`` : "auto" (rigid when E_hard/E0_soft ≥ 100, else meshed) or "deformable".
     """
     target = specimen.design.strain if strain is None else strain
     if not math.isfinite(target) or not -0.6 <= target < 0:
@@ -84,7 +86,7 @@ def scene_from_specimen(specimen: Specimen, soft, hard, *, strain: float | None 
         mu_particle=mu, mu_wall=mu_wall,
         loading=SceneLoading(theta_deg=90.0, path=path, d_strain=d_strain),
         resolution=resolution or SceneResolution(rings=FIXTURE_RINGS, max_iterations=FIXTURE_MAX_ITERATIONS),
-        imperfections=tuple(imperfections), seed=seed,
+        imperfections=tuple(imperfections), seed=seed, hard_particles=_hard_particles(hard_particles),
     )
     if scene.imperfections:                      # a scatter no fixture can hold fails here, not at the run
         from .fixture import scattered_bodies

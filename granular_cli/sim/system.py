@@ -126,8 +126,8 @@ class System:
         if self._pin is None or len(self._pin) != n or not np.array_equal(np.flatnonzero(self._pin), self.pinned):
             self._pin = np.zeros(n, dtype=bool)
             self._pin[self.pinned] = True
-        fixed = [t for f, t in trip if f]
-        dynamic = [t for f, t in trip if not f] + fixed[1:]
+        fixed = [t for f, t in trip if f]             # the elements (soft and, meshed, hard): one cached pattern
+        dynamic = [t for f, t in trip if not f]
 
         def stack(ts):
             if not ts:
@@ -138,12 +138,14 @@ class System:
 
         dd, di, dp = csc_from_triplets(*stack(dynamic), n)
         if fixed:
-            rows, cols, vals = fixed[0]
+            key = tuple(t[0] for t in fixed)          # the pieces' own (persistent) index arrays
             pat = self._pattern
-            if pat is None or pat[0] is not rows:
+            if pat is None or len(pat[0]) != len(key) or any(a is not b for a, b in zip(pat[0], key)):
+                rows, cols = (np.concatenate([t[k] for t in fixed]) for k in (0, 1))
                 _, fi, fp = csc_from_triplets(rows, cols, np.zeros(len(rows)), n)
-                pat = self._pattern = (rows, fi, fp, csc_slots(fp, fi, rows, cols))
+                pat = self._pattern = (key, fi, fp, csc_slots(fp, fi, rows, cols))
             _, fi, fp, slots = pat
+            vals = fixed[0][2] if len(fixed) == 1 else np.concatenate([t[2] for t in fixed])
             data, indices, indptr = csc_merge(fp, fi, scatter_add(len(fi), slots, vals), dp, di, dd, n, self._pin)
         else:
             data, indices, indptr = csc_merge(dp, di, dd, dp[:1].repeat(n + 1), di[:0], dd[:0], n, self._pin)

@@ -23,8 +23,8 @@ def _hard(E: float, nu: float = 0.4):
 def _cell(hard, strain=-0.2, mu=0.0, mode="auto", rings=8):
     from granular_cli.documents import SceneResolution
 
-    sc = scene_from_design(make_design(), DM60, hard, strain=strain, mu=mu, resolution=SceneResolution(rings=rings))
-    return sc.model_copy(update={"hard_particles": mode})
+    return scene_from_design(make_design(), DM60, hard, strain=strain, mu=mu, resolution=SceneResolution(rings=rings),
+                             hard_particles=mode)
 
 
 def test_the_effect_follows_the_stiffness_ratio_or_the_request():
@@ -35,6 +35,10 @@ def test_the_effect_follows_the_stiffness_ratio_or_the_request():
     assert "rigid-hard" in derive_effects(_cell(_hard(1.01 * RIGID_RATIO * E_soft)))
     with pytest.raises(UnsupportedEffectError, match="ν = 0.5"):
         derive_effects(_cell(_hard(25.0, nu=0.5)))          # incompressible: no plane-stress kernel for it
+    from granular_cli.errors import InputError
+
+    with pytest.raises(InputError, match="hard_particles = 'rigid'; valid: auto, deformable"):
+        _cell(VERO, mode="rigid")
 
 
 @pytest.mark.parametrize("E, nu", [(25.0, 0.4), (2000.0, 0.3), (10.0, 0.0)])
@@ -60,7 +64,7 @@ def test_meshed_hard_discs_are_soft_bodies_in_their_own_material():
     assert "contact" in names and len(names) == 3                        # soft contact only: no rigid circles
     radii = L.hard_disc_radii
     np.testing.assert_allclose(np.linalg.norm(x[L.boundary_nodes()[1]] - x[L.centre_nodes()[1]], axis=1),
-                               radii[0], rtol=1e-12, atol=2e-3)          # the ring on the radius (jitter 1e-3)
+                               radii[0], rtol=1e-12)                     # the ring on the radius (jitter: rigid)
 
 
 def test_a_meshed_hard_disc_as_stiff_as_verowhite_behaves_like_the_rigid_one():
@@ -131,3 +135,20 @@ def test_a_meshed_hard_disc_between_two_plates_follows_the_line_contact_complian
             mid = math.sqrt(lo * hi)
             lo, hi = (mid, hi) if closed_form_delta(mid) < -eps * 2 * R else (lo, mid)
         assert f == pytest.approx(lo, rel=0.15), (eps, f, lo)
+
+
+def test_contact_stiffness_of_meshed_hard_nodes_scales_with_their_modulus_up_to_the_rigid_cap():
+    from granular_cli.sim.elasticity import node_stiffness
+    from granular_cli.sim.effects import soft_shear_modulus
+
+    for E, nu in ((10.0, 0.4), (2000.0, 0.4)):
+        sc = _cell(_hard(E, nu))  if E < 100 else _cell(VERO, mode="deformable")
+        system, _ = build_system(sc)
+        L, res = system.layout, sc.resolution
+        k = node_stiffness(sc, L, res.penalty, res.penalty_hard)
+        G0 = soft_shear_modulus(sc.soft_material)
+        assert k.shape == (L.n_soft, len(L.mesh.boundary))
+        np.testing.assert_allclose(k[: L.n_soft_bodies], res.penalty * G0, rtol=1e-12)
+        expected = min(res.penalty * E / (2 * (1 + nu)), res.penalty_hard * G0)
+        np.testing.assert_allclose(k[L.n_soft_bodies:], expected, rtol=1e-12)
+    assert res.penalty * 2000.0 / 2.8 > res.penalty_hard * G0 > res.penalty * 10.0 / 2.8   # both branches seen

@@ -263,6 +263,51 @@ def test_the_factor_of_an_indefinite_matrix_is_accurate_or_refused(seed, n_pts, 
     assert np.linalg.norm(A @ x - b) <= 1e-8 * np.linalg.norm(b)
 
 
+def test_the_factor_mends_a_grown_solve_by_refinement_and_refuses_an_overflowing_one():
+    """Two points with tiny pivot blocks δ coupled by C: [[δI, C], [Cᵀ, δS]] is well
+    conditioned (≈ 2.8) but LDLᵀ without pivoting grows by 1/δ.  At δ = 1e-14 the block
+    factor's own solve has a residual ~1e-2 (measured 1.7e-2) and the factor's one refinement
+    step brings it under its 1e-8 (measured 4e-17); at δ = 1e-300 the growth overflows and
+    the factor raises — it never returns an inaccurate answer."""
+    from granular_cli.sim.ldl import BlockLDL
+    from granular_cli.sim.minimiser import Factor
+
+    def arrow(d):
+        C, S = np.array([[1.0, 0.3], [0.7, 1.1]]), np.array([[1.0, 0.5], [0.5, 2.0]])
+        return _csc(np.block([[d * np.eye(2), C], [C.T, d * S]]))
+
+    b = np.array([1.0, 2.0, 3.0, 4.0])
+    A = arrow(1e-14)
+    raw = BlockLDL(4)
+    raw.analyse(A.indptr, A.indices)
+    assert raw.factor(A.data)
+    assert np.linalg.norm(A @ raw.solve(b) - b) > 1e-3 * np.linalg.norm(b)
+    x = Factor().solve(A, b)
+    assert np.linalg.norm(A @ x - b) <= 1e-8 * np.linalg.norm(b)
+    with pytest.raises(RuntimeError):
+        Factor().solve(arrow(1e-300), b)
+
+
+def test_the_factor_reorders_when_the_fill_grows():
+    """A pattern with no couplings, then a star (point 0 coupled to all): on the first
+    pattern's ordering the star fills L completely if its centre comes first; the factor
+    reorders (fill over REORDER × the ordered fill) and L keeps one block per leaf."""
+    from granular_cli.sim.minimiser import Factor
+
+    n_pts = 12
+    diag = np.eye(2 * n_pts) * 4.0
+    star = diag.copy()
+    for p in range(1, n_pts):
+        for k in range(2):
+            star[k, 2 * p + k] = star[2 * p + k, k] = 1.0
+    star[:2, :2] = np.eye(2) * 4.0 * n_pts
+    b = np.arange(1.0, 2 * n_pts + 1)
+    f = Factor()
+    f.solve(_csc(diag), b)
+    np.testing.assert_allclose(f.solve(_csc(star), b), np.linalg.solve(star, b), rtol=1e-12)
+    assert f._ldl.fill == f._ldl.ordered_fill <= n_pts - 1
+
+
 def test_block_ldlt_refuses_an_odd_size_and_keeps_its_ordering_until_told():
     from granular_cli.sim.ldl import BlockLDL
 
