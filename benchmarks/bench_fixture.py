@@ -2,7 +2,7 @@
 
 Run:  python benchmarks/bench_fixture.py [--strain -0.2] [--rings 4] [--d-strain 0.02] [--mu 0.1] [--seed 0]
       [--max-iterations 200] [--force-tol 1e-6] [--penalty 100] [--penalty-hard 1000] [--smoothing 1]
-      [--perturbation 0] [--json out.json] [--ccx ccx.json ...]
+      [--perturbation 0] [--hard-particles deformable] [--json out.json] [--ccx ccx.json ...]
 
 The specimen is ``make_specimen(make_design(), (5, 3))`` (66 hard discs, 27 soft full discs,
 12 halves, 6 segments), the scene ``scene_from_specimen`` with its defaults unless told
@@ -53,6 +53,8 @@ def main() -> None:
     ap.add_argument("--mu", type=float, default=0.0, help="particle and wall friction")
     ap.add_argument("--perturbation", type=float, default=None, help="seeded jitter, mm (default: the scene's 1e-3)")
     ap.add_argument("--seed", type=int, default=0, help="the jitter's seed")
+    ap.add_argument("--hard-particles", choices=("auto", "deformable"), default="auto",
+                    help="deformable: mesh the hard discs (effect deformable-hard) instead of rigid VeroWhite")
     ap.add_argument("--json", default=None, help="also write the result's to_dict() here")
     ap.add_argument("--ccx", action="append", default=[], help="a CalculiX result (ccx_reference.py --specimen "
                     "-o R.json): print the RMS difference of σ_eng and the wall-time ratio; repeat it to compare "
@@ -61,7 +63,7 @@ def main() -> None:
     refs = [_load_ccx(path) for path in a.ccx]           # a bad reference fails before the run, not after
     spec = make_specimen(make_design(), (5, 3))
     scene = scene_from_specimen(spec, shipped_material("DM60"), shipped_material("VeroWhite"), strain=a.strain,
-                                d_strain=a.d_strain, mu=a.mu, mu_wall=a.mu, seed=a.seed,
+                                d_strain=a.d_strain, mu=a.mu, mu_wall=a.mu, seed=a.seed, hard_particles=a.hard_particles,
                                 resolution=SceneResolution(rings=a.rings, max_iterations=a.max_iterations,
                                                            **{k: v for k, v in (("force_tol", a.force_tol),
                                                                                  ("penalty", a.penalty),
