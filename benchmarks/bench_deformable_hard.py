@@ -10,7 +10,9 @@ Run:  python benchmarks/bench_deformable_hard.py [--mu 0] [--rings 8] [--moduli 
    ε ∈ [0, −0.2] (relative to the rigid run's RMS); with ``--ccx`` (a ``ccx_reference.py``
    result of the same μ, whose hard discs are deformable VeroWhite) the RMS difference of both.
 2. The same cell with hard discs of VeroWhite's record at other moduli (``--moduli``, MPa; a
-   ratio below 100 to DM60's 2.485 MPa meshes them by itself): σ_eng(−0.2), time, iterations.
+   ratio below 100 to DM60's 2.485 MPa meshes them by itself): σ_eng, time, iterations, and
+   σ_eng(−0.2) against meshed VeroWhite — the hard discs' compliance alone, at the same
+   discretisation (what ``RIGID_RATIO`` neglects).
 3. ``--johnson``: one meshed hard disc (R = 6 mm, ν = 0.4) between two rigid plates, against
    Johnson's plane-stress line contact, at E = 25 and 100 MPa and 8 and 12 rings: the plate
    force's error at δ/2R = 0.5 … 4 %.
@@ -93,7 +95,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--mu", type=float, default=0.0)
     ap.add_argument("--rings", type=int, default=8)
-    ap.add_argument("--moduli", default="25,100,250,2000", help="hard moduli to run, MPa (comma-separated)")
+    ap.add_argument("--moduli", default="248,100,50,25", help="hard moduli to run, MPa (comma-separated)")
     ap.add_argument("--ccx", default=None, help="a ccx_reference.py unit-cell result of the same μ")
     ap.add_argument("--johnson", action="store_true")
     a = ap.parse_args()
@@ -114,6 +116,9 @@ def main() -> None:
     for E in (float(v) for v in a.moduli.split(",")):
         dt, r = _timed(_cell(_hard(E), a.mu, a.rings))
         print(_line(f"E_hard = {E:g} MPa ({E / 2.485:.0f}:1) {'meshed' if r.layout.hard_bodies else 'rigid'}", dt, r))
+        if r.layout.hard_bodies:              # the hard discs' compliance alone: against meshed VeroWhite
+            print(f"  σ_eng(−0.2) against meshed VeroWhite (same discretisation): "
+                  f"{100 * (r.stress_MPa[-1] / meshed.stress_MPa[-1] - 1):+.1f} %")
     if a.johnson:
         johnson()
 

@@ -30,7 +30,10 @@ __all__ = ["RIGID_RATIO", "UnsupportedEffectError", "has_friction", "derive_effe
 
 #: Hard discs are treated as rigid when E_hard / E0_soft is at least this.  At 100:1
 #: a hard disc's strain is ~1 % of the soft discs' for the same contact force, below
-#: the ~3 % model error of the built-in simulator (VeroWhite/DM60 is ≈ 800:1).
+#: the ~3 % model error of the built-in simulator (VeroWhite/DM60 is ≈ 800:1).  Measured
+#: with the hard discs meshed (effect ``deformable-hard``; benchmarks/bench_deformable_hard.py):
+#: at 100:1 their compliance changes the paper's cell's σ_eng(−0.2) by −1.8 % against
+#: meshed VeroWhite, at 10:1 by −15 %.
 RIGID_RATIO = 100.0
 
 

@@ -152,3 +152,17 @@ def test_contact_stiffness_of_meshed_hard_nodes_scales_with_their_modulus_up_to_
         expected = min(res.penalty * E / (2 * (1 + nu)), res.penalty_hard * G0)
         np.testing.assert_allclose(k[L.n_soft_bodies:], expected, rtol=1e-12)
     assert res.penalty * 2000.0 / 2.8 > res.penalty_hard * G0 > res.penalty * 10.0 / 2.8   # both branches seen
+
+
+def test_at_the_rigid_ratio_the_hard_discs_compliance_costs_under_three_percent():
+    """RIGID_RATIO's claim, measured: meshed hard discs just below the ratio (E = 0.998 × 100 ×
+    E0_soft) against meshed VeroWhite — the same discretisation, so only the compliance
+    differs — change σ_eng(−0.2) by less than 3 % (measured −1.8 %), and in the softer
+    direction; at 10:1 by more (measured −15 %)."""
+    E0 = 2.485
+    stiff = simulate(_cell(VERO, mode="deformable")).stress_MPa[-1]
+    at_ratio = simulate(_cell(_hard(0.998 * RIGID_RATIO * E0))).stress_MPa[-1]
+    soft = simulate(_cell(_hard(10 * E0))).stress_MPa[-1]
+    assert stiff < at_ratio < soft < 0                       # compressive, softer with softer discs
+    assert abs(at_ratio / stiff - 1) < 0.03
+    assert abs(soft / stiff - 1) > 0.1
