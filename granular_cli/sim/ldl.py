@@ -218,6 +218,7 @@ class BlockLDL:
         self.fill = self.ordered_fill = 0
         self._sym = None
         self._L = None
+        self._factored = False          # L and D hold the factor of the analysed pattern
 
     def order(self, Gp: np.ndarray, Gi: np.ndarray) -> None:
         """AMD of the point graph, as qdldl computes it for a diagonally dominant (so
@@ -242,16 +243,20 @@ class BlockLDL:
         if fresh:
             self.ordered_fill = self.fill
         self._L = (np.empty(self.fill, dtype=np.int32), np.empty((self.fill, 4)), np.empty((self.n_pts, 4)))
+        self._factored = False
 
     def factor(self, data: np.ndarray) -> bool:
         Cp, Ci, dest, parent, Lp = self._sym
         if data.shape[0] != dest.shape[0]:
             raise ValueError(f"BlockLDL.factor: {data.shape[0]} values for a pattern of {dest.shape[0]}")
         Li, Lx, Dinv = self._L
-        return _numeric(Cp, Ci, dest, data, parent, Lp, Li, Lx, Dinv) < 0
+        self._factored = _numeric(Cp, Ci, dest, data, parent, Lp, Li, Lx, Dinv) < 0
+        return self._factored
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         if b.shape != (2 * self.n_pts,):
             raise ValueError(f"BlockLDL.solve: b of shape {b.shape} for {2 * self.n_pts} dofs")
+        if not self._factored:
+            raise RuntimeError("BlockLDL.solve: no factor (analyse and factor first)")
         Li, Lx, Dinv = self._L
         return _solve(self._sym[4], Li, Lx, Dinv, self.perm, b)

@@ -313,6 +313,13 @@ def test_block_ldlt_refuses_an_odd_size_and_keeps_its_ordering_until_told():
 
     with pytest.raises(ValueError, match="two dofs per point"):
         BlockLDL(3)
+    g = BlockLDL(2)
+    g.analyse(np.array([0, 2, 4]), np.array([0, 1, 0, 1]))
+    with pytest.raises(RuntimeError, match="no factor"):
+        g.solve(np.ones(2))                                # analysed, not factored
+    assert not g.factor(np.zeros(4))                       # a singular pivot block: reported
+    with pytest.raises(RuntimeError, match="no factor"):
+        g.solve(np.ones(2))
     rng = np.random.default_rng(1)
     f = BlockLDL(40)
     A = _random_point_matrix(rng, 20, 0.1, 1.1)
