@@ -42,19 +42,22 @@ FIXTURE_D_STRAIN = 0.02
 
 
 def scene_from_specimen(specimen: Specimen, soft, hard, *, strain: float | None = None, unload: bool = False,
-                        d_strain: float = FIXTURE_D_STRAIN, mu: float = 0.0, mu_wall: float = 0.0,
+                        d_strain: float = FIXTURE_D_STRAIN, mu: float = 0.0, mu_wall: float | None = None,
                         resolution: SceneResolution | None = None, imperfections=(), seed: int = 0,
                         hard_particles: str = "auto") -> Scene:
     """The fixture scene of ``specimen`` (``fabrication.make_specimen``).
 
     ``soft``, ``hard`` : material models (``granular_cli.materials``).
     ``strain`` : target ε_eng = plate displacement / H0 (default: the design's strain).
-    ``mu``, ``mu_wall`` : particle–particle and particle–wall friction (the paper's table: 0.1 each).
+    ``mu``, ``mu_wall`` : particle–particle and particle–wall friction (the paper's table: 0.1 each);
+    ``mu_wall`` defaults to ``mu``, as ``granular scene --mu-wall`` does (until the eighth session
+    it defaulted to 0 here: frictionless walls unless asked).
     ``resolution`` : default ``SceneResolution(rings=FIXTURE_RINGS, max_iterations=FIXTURE_MAX_ITERATIONS)``.
     ``imperfections`` : ``SceneImperfection``s (radius or position scatter); trimmed pieces are
     trimmed again from their scattered discs (``fixture``).
     ``hard_particles`` : "auto" (rigid when E_hard/E0_soft ≥ 100, else meshed) or "deformable".
     """
+    mu_wall = mu if mu_wall is None else mu_wall
     target = specimen.design.strain if strain is None else strain
     if not math.isfinite(target) or not -0.6 <= target < 0:
         raise InputError(f"strain = {target:g} must be compressive, in [-0.6, 0)")

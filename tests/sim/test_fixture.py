@@ -93,6 +93,8 @@ def test_fixture_scene_of_the_paper_specimen_has_every_part(specimen, tmp_path):
 def test_wall_friction_and_imperfections_are_effects(specimen):
     assert "friction" in derive_effects(scene_from_specimen(specimen, SOFT, HARD, mu_wall=0.1))
     assert "friction" not in derive_effects(scene_from_specimen(specimen, SOFT, HARD))
+    assert scene_from_specimen(specimen, SOFT, HARD, mu=0.1).mu_wall == 0.1           # the walls' μ follows μ
+    assert scene_from_specimen(specimen, SOFT, HARD, mu=0.1, mu_wall=0.0).mu_wall == 0.0
     imp = (SceneImperfection(kind="radius", scatter=0.01),)
     assert "imperfections" in derive_effects(scene_from_specimen(specimen, SOFT, HARD, imperfections=imp))
     assert "imperfections" not in derive_effects(scene_from_specimen(specimen, SOFT, HARD))
