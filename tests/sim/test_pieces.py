@@ -308,6 +308,30 @@ def test_the_factor_reorders_when_the_fill_grows():
     assert f._ldl.fill == f._ldl.ordered_fill <= n_pts - 1
 
 
+@given(st.integers(0, 10_000), st.integers(2, 30), st.floats(0.05, 0.3))
+@settings(max_examples=40, deadline=None)
+def test_block_ldlt_handles_partial_blocks_and_pinned_rows(seed, n_pts, density):
+    """As System assembles them: some couplings only between one dof of each point (a wall's
+    diagonal entry, a contact along one axis — zeros inside a block, not stored), and pinned
+    dofs with a unit row and column.  Against numpy's dense solve, tolerance as above."""
+    from granular_cli.sim.ldl import BlockLDL
+
+    rng = np.random.default_rng(seed)
+    M = _random_point_matrix(rng, n_pts, density, 1.1).toarray()
+    drop = np.triu(rng.random(M.shape) < 0.3, 1)
+    M[drop | drop.T] = 0.0                                  # partial blocks, still symmetric
+    pinned = rng.choice(2 * n_pts, size=max(1, n_pts // 5), replace=False)
+    M[pinned, :] = M[:, pinned] = 0.0
+    M[pinned, pinned] = 1.0
+    A = _csc(M)
+    f = BlockLDL(2 * n_pts)
+    f.analyse(A.indptr, A.indices)
+    assert f.factor(A.data)
+    b = rng.normal(size=2 * n_pts)
+    x = f.solve(b)
+    np.testing.assert_allclose(x, np.linalg.solve(M, b), rtol=1e-9, atol=1e-12 * np.abs(x).max())
+
+
 def test_block_ldlt_refuses_an_odd_size_and_keeps_its_ordering_until_told():
     from granular_cli.sim.ldl import BlockLDL
 
