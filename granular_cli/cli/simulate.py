@@ -93,6 +93,9 @@ def simulate(
                 "spread — over three seeds at the defaults (4 rings, Δε = 0.02, μ = 0.1) σ_eng(−0.2) moved by 8 % "
                 "(−0.264 … −0.285 MPa) and the RMS difference to CalculiX by 1 point (11.5–12.4 %); at 6 rings the "
                 "branches differ more (docs/sim.md)")
+    if "deformable-hard" in result.effects:
+        c.print("meshed hard discs (deformable-hard): pairing and the min hard gap read their centre nodes and "
+                "undeformed radii — a gap below 0 is their flattening where they press together")
     touch = result.first_touch_strain()
     c.print(f"first hard–hard touch: {'none' if touch is None else f'ε = {touch:.3f}'};  "
             f"transformed: {'yes' if result.transformed else 'no'}")

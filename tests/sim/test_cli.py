@@ -155,7 +155,7 @@ def test_hard_particles_deformable_meshes_the_hard_discs_and_a_bad_value_is_refu
     out = json.loads(r.stdout)
     assert "deformable-hard" in out["effects"] and "rigid-hard" not in out["effects"]
     r = cli("simulate", s)
-    assert r.returncode == 0 and "deformable-hard" in r.stdout
+    assert r.returncode == 0 and "deformable-hard" in r.stdout and "meshed hard discs" in r.stdout
     r = cli("scene", d, "--hard-particles", "elastic", "-o", tmp_path / "bad.json")
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "elastic" in r.stderr and "auto, deformable" in r.stderr
     assert not (tmp_path / "bad.json").exists()
