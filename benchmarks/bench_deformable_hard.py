@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import time
 
 from granular_cli import one_blas_thread
@@ -35,7 +34,7 @@ from granular_cli.documents import DiscDoc, Scene, SceneLoading, SceneResolution
 from granular_cli.geometry.design import make_design  # noqa: E402
 from granular_cli.materials import shipped_material  # noqa: E402
 from granular_cli.sim import scene_from_design, simulate  # noqa: E402
-from granular_cli.sim.accuracy import relative_rms  # noqa: E402
+from granular_cli.sim.accuracy import line_contact_force, relative_rms  # noqa: E402
 from granular_cli.sim.scene import scene_material  # noqa: E402
 
 SOFT, VERO = shipped_material("DM60"), shipped_material("VeroWhite")
@@ -79,15 +78,8 @@ def johnson() -> None:
                        loading=SceneLoading(theta_deg=90.0, path=(-0.04,), d_strain=0.005),
                        resolution=SceneResolution(rings=rings, max_iterations=200), snapshot_every=1)
             r = simulate(sc)
-            out = []
-            for eps, f in zip(r.strain, -r.stress_MPa * 4 * R):
-                lo, hi = 1e-6, 1000.0
-                for _ in range(80):                   # invert Johnson's δ(f) by bisection
-                    mid = math.sqrt(lo * hi)
-                    a = math.sqrt(4 * mid * R / (math.pi * E))
-                    delta = 2 * mid / (math.pi * E) * (2 * math.log(4 * R / a) - 1)
-                    lo, hi = (mid, hi) if delta < -eps * 2 * R else (lo, mid)
-                out.append(f"{-100 * eps:.1f} %: {100 * (f / lo - 1):+.0f} %")
+            out = [f"{-100 * eps:.1f} %: {100 * (f / line_contact_force(-eps * 2 * R, R, E) - 1):+.0f} %"
+                   for eps, f in zip(r.strain, -r.stress_MPa * 4 * R)]
             print(f"  E = {E:g} MPa, {rings} rings: " + ", ".join(out))
 
 

@@ -60,10 +60,10 @@ def scene(
     from ..files import check_writable, write_text
     from ..materials import get_material
     from ..sim import FIXTURE_MAX_ITERATIONS, FIXTURE_RINGS, scene_from_design, scene_from_specimen
+    from ..sim.scene import check_hard_particles
 
     check_writable(output, force=force)
-    if hard_particles not in ("auto", "deformable"):
-        raise InputError(f"--hard-particles = {hard_particles!r}; valid: auto, deformable")
+    check_hard_particles(hard_particles, "--hard-particles")
     m1, m2 = parse_cells(cells)
     if strain is not None:
         check_finite("--strain", strain, valid="-0.6 ≤ ε < 0")

@@ -8,12 +8,14 @@ unloaded state σ = 0 at ε = 0 added to ours).
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["FIXTURE_LEVELS", "LEVELS", "Level", "relative_rms", "run_fixture_levels", "run_levels"]
+__all__ = ["FIXTURE_LEVELS", "LEVELS", "Level", "line_contact_force", "relative_rms", "run_fixture_levels",
+           "run_levels"]
 
 #: (mesh rings per soft disc, strain increment), coarse to fine
 LEVELS: tuple[tuple[int, float], ...] = ((4, 0.02), (6, 0.02), (8, 0.02), (8, 0.01), (12, 0.01), (16, 0.005))
@@ -38,6 +40,22 @@ class Level:
         return {"name": self.name, "engine": self.engine, "wall_s": self.wall_s, "dof": self.dof,
                 "error": self.error, "converged": self.converged, "strain": self.strain.tolist(),
                 "stress_MPa": self.stress_MPa.tolist()}
+
+
+def line_contact_force(delta: float, R: float, E: float) -> float:
+    """Force per unit thickness (N/mm) that presses a disc of radius R (mm) and modulus E
+    (MPa) between two rigid frictionless plates by a total approach ``delta`` (mm), plane
+    stress: Johnson, Contact Mechanics (1985) §5.6, δ = (2f/πE)(2 ln(4R/a) − 1) with the
+    contact half-width a = √(4fR/πE) (E* = E on a rigid plate), inverted by bisection."""
+    def approach(f):
+        a = math.sqrt(4.0 * f * R / (math.pi * E))
+        return 2.0 * f / (math.pi * E) * (2.0 * math.log(4.0 * R / a) - 1.0)
+
+    lo, hi = 1e-9 * E * R, 10.0 * E * R
+    for _ in range(100):
+        mid = math.sqrt(lo * hi)
+        lo, hi = (mid, hi) if approach(mid) < delta else (lo, mid)
+    return lo
 
 
 def relative_rms(strain, stress, ref_strain, ref_stress, lo: float = -0.2) -> float:

@@ -69,9 +69,7 @@ def derive_effects(scene: Scene) -> tuple[str, ...]:
     if soft.model not in ("mooney-rivlin", "neo-hookean"):
         raise UnsupportedEffectError(f"soft material {soft.name!r} is {soft.model}; the simulator's soft discs "
                                      "need mooney-rivlin or neo-hookean")
-    if soft.D1_per_MPa is None or soft.D1_per_MPa <= 0:
-        raise UnsupportedEffectError(f"soft material {soft.name!r}: D1 = {soft.D1_per_MPa} — the plane-stress "
-                                     "kernel needs a compressible model (D1 > 0)")
+    plane_stress_material(soft, "soft")                    # refuses an incompressible (or shear-free) soft model
     deformable = hard_is_deformable(scene)
     if deformable:
         plane_stress_material(hard, "hard")                # refuses a material the kernel cannot take

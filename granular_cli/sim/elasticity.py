@@ -17,7 +17,7 @@ from .kernels import element_loop
 from .effects import plane_stress_material
 from .layout import Layout
 
-__all__ = ["SoftElasticity", "elastic_pieces", "node_stiffness"]
+__all__ = ["SoftElasticity", "elastic_pieces"]
 
 
 class SoftElasticity:
@@ -104,19 +104,3 @@ def elastic_pieces(scene, layout: Layout) -> list[SoftElasticity]:
                                      np.arange(layout.n_soft_bodies, layout.n_soft), name="deformable-hard"))
     return pieces
 
-
-def node_stiffness(scene, layout: Layout, penalty: float, penalty_hard: float) -> np.ndarray:
-    """(n_soft, nb) contact stiffness of every meshed body's boundary nodes: ``penalty`` × the
-    shear modulus of the body's material — G0 for the soft discs; a meshed hard disc's own G,
-    so that contacts are as stiff against it as against a soft disc relative to its
-    stiffness, but at most ``penalty_hard`` × G0, the rigid hard discs' contact stiffness (a
-    meshed disc needs no stiffer contact than a rigid one, and VeroWhite's G at 100× would
-    be 860× the soft nodes': measured, 3.5× the iterations on the unit cell)."""
-    from .effects import soft_shear_modulus
-
-    G0 = soft_shear_modulus(scene.soft_material)
-    k = np.full(layout.n_soft, penalty * G0)
-    if layout.hard_bodies:
-        hard = plane_stress_material(scene.hard_material, "hard")
-        k[layout.n_soft_bodies:] = min(penalty * 2.0 * (hard.C10 + hard.C01), penalty_hard * G0)
-    return np.repeat(k[:, None], len(layout.mesh.boundary), axis=1)

@@ -16,15 +16,14 @@ from ..documents import Scene
 from ..errors import InputError
 from ..fabrication.trimming import disc_box_area, overhangs, piece_outline
 from .effects import hard_is_deformable, has_friction, soft_shear_modulus
-from .elasticity import elastic_pieces, node_stiffness
+from .contacts import contact_pieces
+from .elasticity import elastic_pieces
 from .friction import Friction
 from .fixture_space import FixtureSpace
-from .hard_contact import HardHardContact, NodeCircleContact
 from .imperfections import apply_imperfections
 from .layout import Layout
 from .mesh import disc_mesh
 from .piece_mesh import piece_mesh
-from .soft_contact import NodeSegmentContact
 from .system import System, step_limit
 from .walls import Walls
 
@@ -134,15 +133,8 @@ def build_fixture_system(scene: Scene) -> tuple[System, np.ndarray]:
     G0 = soft_shear_modulus(scene.soft_material)
     R = _mean_soft_radius(scene)
     h = 2.0 * np.pi * R / len(unit.boundary)
-    k_node = np.full(len(unit.boundary), res.penalty * G0)
-    margin = 0.25 * R
-    w_soft, w_hard = res.smoothing * h / res.penalty, res.smoothing * h / res.penalty_hard
-    k_bodies = node_stiffness(scene, layout, res.penalty, res.penalty_hard) if layout.hard_bodies else k_node
-    contact = [NodeSegmentContact(layout, space, k_bodies, margin, depth=0.25 * R, width=w_soft)]
-    if layout.n_hard:
-        contact[:0] = [NodeCircleContact(layout, space, k_node, margin, w_soft),
-                       HardHardContact(layout, space, res.penalty_hard * G0, margin, w_hard)]
-    walls = Walls(layout, space, k_bodies if layout.hard_bodies else res.penalty * G0, res.penalty_hard * G0, w_soft)
+    contact, k_nodes = contact_pieces(scene, layout, space, R)
+    walls = Walls(layout, space, k_nodes, res.penalty_hard * G0, res.smoothing * h / res.penalty)
     pieces = [*elastic_pieces(scene, layout), *contact, walls]
     if has_friction(scene):
         pieces.append(Friction(space, [(c, scene.mu_particle) for c in contact] + [(walls, scene.mu_wall)],

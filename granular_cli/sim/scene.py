@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import get_args
 
 from ..documents import Design, DiscDoc, Scene, SceneImperfection, SceneLoading, SceneMaterial, SceneResolution
 from ..errors import InputError
@@ -53,12 +54,15 @@ def scene_from_design(design: Design, soft, hard, *, cells: tuple[int, int] = (1
         soft_material=scene_material(soft), hard_material=scene_material(hard),
         mu_particle=mu, mu_wall=0.0,
         loading=SceneLoading(theta_deg=design.theta_deg, path=path, d_strain=d_strain),
-        resolution=resolution or SceneResolution(), imperfections=tuple(imperfections), seed=seed, hard_particles=_hard_particles(hard_particles),
+        resolution=resolution or SceneResolution(), imperfections=tuple(imperfections), seed=seed,
+        hard_particles=check_hard_particles(hard_particles),
     )
 
 
-def _hard_particles(value: str) -> str:
-    """``Scene.hard_particles``, checked with one clear message."""
-    if value not in ("auto", "deformable"):
-        raise InputError(f"hard_particles = {value!r}; valid: auto, deformable")
+def check_hard_particles(value: str, name: str = "hard_particles") -> str:
+    """``value`` if it is one of ``Scene.hard_particles``' choices, else InputError naming
+    ``name`` (the CLI passes its flag) and the choices."""
+    choices = get_args(Scene.model_fields["hard_particles"].annotation)
+    if value not in choices:
+        raise InputError(f"{name} = {value!r}; valid: {', '.join(choices)}")
     return value

@@ -22,17 +22,16 @@ from ..errors import InputError, SolverError
 from ..geometry.loading import applied_gradient, loading_frame
 from . import minimiser
 from .effects import derive_effects, hard_is_deformable, has_friction, soft_shear_modulus
-from .elasticity import elastic_pieces, node_stiffness
+from .contacts import contact_pieces
+from .elasticity import elastic_pieces
 from .fixture import build_fixture_system, fixture_pattern_matcher
 from .friction import Friction
-from .hard_contact import HardHardContact, NodeCircleContact
 from .imperfections import apply_imperfections
 from .layout import Layout
 from .mesh import disc_mesh
 from .observables import TRANSFORMED_FRACTION, loading_stress, macro_stress, order_parameter, partner_counts
 from .path import strain_schedule
 from .pattern_match import MATCH_TRANSFORMED, pattern_match
-from .soft_contact import NodeSegmentContact
 from .space import PeriodicCell
 from .system import System, step_limit
 
@@ -156,15 +155,7 @@ def build_system(scene: Scene) -> tuple[System, np.ndarray]:
     G0 = soft_shear_modulus(scene.soft_material)
     R = float(layout.soft_radii[: layout.n_soft_bodies].mean())
     h = 2.0 * np.pi * R / len(mesh.boundary)
-    k_node = np.full(len(mesh.boundary), res.penalty * G0)      # per boundary node (uniform ring)
-    margin = 0.25 * R
-    # smoothing width of the contact law: the penetration a node force G0·h causes
-    w_soft, w_hard = res.smoothing * h / res.penalty, res.smoothing * h / res.penalty_hard
-    k_bodies = node_stiffness(scene, layout, res.penalty, res.penalty_hard) if layout.hard_bodies else k_node
-    contact = [NodeSegmentContact(layout, space, k_bodies, margin, depth=0.25 * R, width=w_soft)]
-    if layout.n_hard:
-        contact[:0] = [NodeCircleContact(layout, space, k_node, margin, w_soft),
-                       HardHardContact(layout, space, res.penalty_hard * G0, margin, w_hard)]
+    contact, _ = contact_pieces(scene, layout, space, R)
     pieces = [*elastic_pieces(scene, layout), *contact]
     if has_friction(scene):
         pieces.append(Friction(space, [(c, scene.mu_particle) for c in contact], eps=h / res.penalty))

@@ -14,7 +14,7 @@ import math
 
 from ..documents import DiscDoc, Scene, SceneLoading, ScenePart, SceneResolution, Specimen
 from ..errors import InputError
-from .scene import _hard_particles, scene_material
+from .scene import check_hard_particles, scene_material
 
 __all__ = ["scene_from_specimen", "FIXTURE_RINGS", "FIXTURE_MAX_ITERATIONS", "FIXTURE_D_STRAIN"]
 
@@ -89,7 +89,7 @@ def scene_from_specimen(specimen: Specimen, soft, hard, *, strain: float | None 
         mu_particle=mu, mu_wall=mu_wall,
         loading=SceneLoading(theta_deg=90.0, path=path, d_strain=d_strain),
         resolution=resolution or SceneResolution(rings=FIXTURE_RINGS, max_iterations=FIXTURE_MAX_ITERATIONS),
-        imperfections=tuple(imperfections), seed=seed, hard_particles=_hard_particles(hard_particles),
+        imperfections=tuple(imperfections), seed=seed, hard_particles=check_hard_particles(hard_particles),
     )
     if scene.imperfections:                      # a scatter no fixture can hold fails here, not at the run
         from .fixture import scattered_bodies

@@ -9,6 +9,7 @@ from granular_cli.fabrication import make_specimen
 from granular_cli.geometry.design import make_design
 from granular_cli.materials import shipped_material
 from granular_cli.sim import derive_effects, scene_from_design, scene_from_specimen, simulate
+from granular_cli.sim.accuracy import line_contact_force
 from granular_cli.sim.effects import RIGID_RATIO, UnsupportedEffectError, plane_stress_material
 from granular_cli.sim.simulate import build_system
 
@@ -110,8 +111,6 @@ def test_a_meshed_hard_disc_between_two_plates_follows_the_line_contact_complian
     §5.6, as the soft disc's test in test_fixture.py), δ = (2f/πE)(2 ln(4R/a) − 1) with
     a = √(4fR/πE) — with the hard material's E, so a wrong modulus in the hard disc's
     kernel shows as a factor.  Tolerance 15 % on f at a given δ, as for the soft disc."""
-    import math
-
     from granular_cli.documents import DiscDoc, Scene, SceneLoading, SceneResolution
     from granular_cli.sim.scene import scene_material
 
@@ -124,21 +123,13 @@ def test_a_meshed_hard_disc_between_two_plates_follows_the_line_contact_complian
     assert "deformable-hard" in r.effects and r.converged.all()
     force = -r.stress_MPa * 4 * R
     assert np.all(force > 0) and np.all(np.diff(force) > 0)
-
-    def closed_form_delta(f):
-        a = math.sqrt(4 * f * R / (math.pi * E))
-        return 2 * f / (math.pi * E) * (2 * math.log(4 * R / a) - 1)
-
     for eps, f in zip(r.strain, force):
-        lo, hi = 1e-6, 100.0
-        for _ in range(80):                               # invert δ(f) by bisection
-            mid = math.sqrt(lo * hi)
-            lo, hi = (mid, hi) if closed_form_delta(mid) < -eps * 2 * R else (lo, mid)
-        assert f == pytest.approx(lo, rel=0.15), (eps, f, lo)
+        johnson = line_contact_force(-eps * 2 * R, R, E)
+        assert f == pytest.approx(johnson, rel=0.15), (eps, f, johnson)
 
 
 def test_contact_stiffness_of_meshed_hard_nodes_scales_with_their_modulus_up_to_the_rigid_cap():
-    from granular_cli.sim.elasticity import node_stiffness
+    from granular_cli.sim.contacts import node_stiffness
     from granular_cli.sim.effects import soft_shear_modulus
 
     for E, nu in ((10.0, 0.4), (2000.0, 0.4)):

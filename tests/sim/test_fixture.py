@@ -19,6 +19,7 @@ from granular_cli.geometry.loading import applied_gradient
 from granular_cli.materials import shipped_material, uniaxial_plane_stress
 from granular_cli.sim import (build_system, derive_effects, scene_from_specimen,
                               scene_material, simulate)
+from granular_cli.sim.accuracy import line_contact_force
 from granular_cli.sim.effects import small_strain_modulus
 from granular_cli.sim.fixture_space import FixtureSpace
 from granular_cli.sim.piece_mesh import outline_edges, piece_mesh
@@ -345,18 +346,9 @@ def test_disc_between_two_walls_follows_the_line_contact_compliance():
     force = -r.stress_MPa * 4 * R                       # plate force per unit thickness, N/mm
     assert np.all(force > 0) and np.all(np.diff(force) > 0)          # compressive, stiffening with δ
     E = small_strain_modulus(sc.soft_material)
-
-    def closed_form_delta(f):
-        a = math.sqrt(4 * f * R / (math.pi * E))
-        return 2 * f / (math.pi * E) * (2 * math.log(4 * R / a) - 1)
-
     for eps, f in zip(r.strain, force):
-        delta = -eps * 2 * R
-        lo, hi = 1e-6, 10.0
-        for _ in range(80):                               # invert δ(f) by bisection
-            mid = math.sqrt(lo * hi)
-            lo, hi = (mid, hi) if closed_form_delta(mid) < delta else (lo, mid)
-        assert f == pytest.approx(lo, rel=0.15), (eps, f, lo)
+        johnson = line_contact_force(-eps * 2 * R, R, E)
+        assert f == pytest.approx(johnson, rel=0.15), (eps, f, johnson)
     for hist in r.energy_histories:
         for e in hist:
             assert np.all(np.diff(e) <= 1e-12 * max(1.0, abs(e[0])))
