@@ -41,13 +41,16 @@ def console():
 
 def progress_bar(label: str, detail: bool = False):
     """A transient progress bar on stderr (stdout stays clean for --json); with ``detail``
-    a column shows each task's ``description`` as it is updated."""
+    a column shows each task's ``description`` as it is updated.  Off when stderr is not a
+    terminal: there a transient bar shows nothing and only leaves a blank line, which would
+    stand before an error's one line."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     cols = [TextColumn(label), BarColumn(), TextColumn("{task.percentage:>3.0f}%"), TimeElapsedColumn()]
     if detail:
         cols.append(TextColumn("{task.description}"))
-    return Progress(*cols, console=err_console(), transient=True)
+    console = err_console()
+    return Progress(*cols, console=console, transient=True, disable=not console.is_terminal)
 
 
 def err_console():

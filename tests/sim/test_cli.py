@@ -156,6 +156,12 @@ def test_hard_particles_deformable_meshes_the_hard_discs_and_a_bad_value_is_refu
     assert "deformable-hard" in out["effects"] and "rigid-hard" not in out["effects"]
     r = cli("simulate", s)
     assert r.returncode == 0 and "deformable-hard" in r.stdout and "meshed hard discs" in r.stdout
+    doc = json.loads(s.read_text())                     # meshed, an incompressible hard disc has no kernel
+    doc["hard_material"]["nu"] = 0.5
+    (tmp_path / "incompressible.json").write_text(json.dumps(doc))
+    r = cli("simulate", tmp_path / "incompressible.json", "--frames", tmp_path / "none")
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "ν = 0.5" in r.stderr and "< 0.5" in r.stderr
+    assert not (tmp_path / "none").exists()
     r = cli("scene", d, "--hard-particles", "elastic", "-o", tmp_path / "bad.json")
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "elastic" in r.stderr and "auto, deformable" in r.stderr
     assert not (tmp_path / "bad.json").exists()
