@@ -10,7 +10,7 @@ import json
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from . import __version__
 from .errors import InputError
@@ -221,6 +221,9 @@ class SceneImperfection(BaseModel):
     seed: int = Field(default=0, ge=0)
 
 
+MIN_STRAIN = -0.6     # the most compressive strain a scene may ask for (``granular scene --strain``)
+
+
 class SceneLoading(BaseModel):
     """F̄app(ε) = I + ε n⊗n along θ (lateral direction held), ε following ``path``
     from 0 (e.g. (-0.3,) or (-0.3, 0.0) to unload) in steps of at most ``d_strain``."""
@@ -230,6 +233,21 @@ class SceneLoading(BaseModel):
     theta_deg: float
     path: tuple[float, ...] = Field(min_length=1)
     d_strain: float = Field(default=0.01, gt=0, le=0.1)
+
+    @field_validator("path")
+    @classmethod
+    def _path_moves(cls, path: tuple[float, ...]) -> tuple[float, ...]:
+        """Every waypoint finite, in [MIN_STRAIN, 0], and away from the one before (from 0):
+        a leg of zero length would be an increment of zero strain."""
+        here = 0.0
+        for k, eps in enumerate(path):
+            if not (MIN_STRAIN <= eps <= 0.0):              # also refuses NaN
+                raise ValueError(f"waypoint {k} = {eps!r}; valid: {MIN_STRAIN} ≤ ε ≤ 0, compression negative")
+            if abs(eps - here) < 1e-9:
+                raise ValueError(f"waypoint {k} = {eps!r} repeats the strain before it ({here!r}); "
+                                 "valid: each waypoint moves, from ε = 0")
+            here = eps
+        return path
 
 
 class SceneResolution(BaseModel):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from typing import get_args
 
-from ..documents import Design, DiscDoc, Scene, SceneImperfection, SceneLoading, SceneMaterial, SceneResolution
+from ..documents import MIN_STRAIN, Design, DiscDoc, Scene, SceneImperfection, SceneLoading, SceneMaterial, SceneResolution
 from ..errors import InputError
 
 __all__ = ["scene_from_design", "scene_material"]
@@ -35,8 +35,8 @@ def scene_from_design(design: Design, soft, hard, *, cells: tuple[int, int] = (1
     if m1 < 1 or m2 < 1:
         raise InputError(f"cells = {m1}x{m2}: both counts must be at least 1")
     target = design.strain if strain is None else strain
-    if not math.isfinite(target) or not -0.6 <= target < 0:
-        raise InputError(f"strain = {target:g} must be compressive, in [-0.6, 0)")
+    if not math.isfinite(target) or not MIN_STRAIN <= target < 0:
+        raise InputError(f"strain = {target:g} must be compressive, in [{MIN_STRAIN:g}, 0)")
     if not math.isfinite(mu) or mu < 0:
         raise InputError(f"mu = {mu:g} must be a friction coefficient ≥ 0")
     c = design.initial_cell

@@ -53,6 +53,17 @@ def test_bad_input_exits_2_with_one_line(cli, tmp_path):
         neg.write_text(json.dumps(doc))
         r = cli("simulate", neg, "--json")
         assert r.returncode == 2 and r.stderr.count("\n") == 1 and field in r.stderr and r.stdout == ""
+    # strain paths edited by hand: a waypoint that does not move (a zero-strain increment, once
+    # NaN positions), NaN, or beyond −0.6 (inverted elements): one line naming the path
+    for path, shown in (([0.0, -0.02], "0.0"), ([-0.02, -0.02, 0.0], "-0.02"), ([float("nan")], "nan"),
+                        ([-5.0], "-5.0"), ([0.01], "0.01")):
+        doc = json.loads(good.read_text())
+        doc["loading"]["path"] = path
+        edited = tmp_path / "path.json"
+        edited.write_text(json.dumps(doc))
+        r = cli("simulate", edited, "--json")
+        assert r.returncode == 2 and r.stderr.count("\n") == 1, (path, r.stderr)
+        assert "loading.path" in r.stderr and shown in r.stderr and r.stdout == ""
 
 
 def test_specimen_scene_is_a_fixture_and_simulates(cli, tmp_path):
