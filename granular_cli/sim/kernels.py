@@ -343,46 +343,6 @@ def csc_slots(indptr, indices, rows, cols):
 
 
 @njit(cache=True)
-def scatter_add(n_data, slots, vals):
-    """data (n_data,) with data[slots[t]] += vals[t]."""
-    data = np.zeros(n_data)
-    for t in range(slots.shape[0]):
-        data[slots[t]] += vals[t]
-    return data
-
-
-@njit(cache=True)
-def csc_merge(fp, fi, fd, dp, di, dd, n, pinned):
-    """The sum of two n × n CSC matrices with sorted rows (merged column by column), the
-    rows and columns of ``pinned`` dofs zeroed and their diagonal set to 1."""
-    nnz_max = fi.shape[0] + di.shape[0]
-    indptr = np.zeros(n + 1, dtype=np.int32)
-    indices = np.empty(nnz_max, dtype=np.int32)
-    data = np.empty(nnz_max)
-    k = 0
-    for j in range(n):
-        a, a_end, b, b_end = fp[j], fp[j + 1], dp[j], dp[j + 1]
-        while a < a_end or b < b_end:
-            if b >= b_end or (a < a_end and fi[a] < di[b]):
-                r, v = fi[a], fd[a]
-                a += 1
-            elif a >= a_end or di[b] < fi[a]:
-                r, v = di[b], dd[b]
-                b += 1
-            else:
-                r, v = fi[a], fd[a] + dd[b]
-                a += 1
-                b += 1
-            if pinned[j] or pinned[r]:
-                v = 1.0 if r == j else 0.0
-            indices[k] = r
-            data[k] = v
-            k += 1
-        indptr[j + 1] = k
-    return data[:k].copy(), indices[:k].copy(), indptr
-
-
-@njit(cache=True)
 def csc_upper(indptr, indices, data, n):
     """The upper triangle (row ≤ column) of a CSC matrix with sorted rows."""
     up = np.zeros(n + 1, dtype=np.int32)
@@ -584,3 +544,79 @@ def turn_sweeps(u, rot, v, scale, eps, n_points, sweeps, tol):
         if moved <= tol:
             break
     return delta
+
+
+@njit(cache=True)
+def csc_scatter(indptr, indices, fixed_slots, fixed_vals, rows, cols, vals):
+    """Values on a CSC pattern with sorted rows: ``fixed_vals`` added at their known slots,
+    the triplets (rows, cols, vals) at theirs (a binary search in each column; duplicates
+    summed).  Returns (data, missing): the indices of the triplets the pattern lacks (data
+    then lacks them too)."""
+    data = np.zeros(indices.shape[0])
+    for t in range(fixed_slots.shape[0]):
+        data[fixed_slots[t]] += fixed_vals[t]
+    missing = np.empty(rows.shape[0], dtype=np.int64)
+    n_missing = 0
+    for t in range(rows.shape[0]):
+        r = rows[t]
+        lo, hi = indptr[cols[t]], indptr[cols[t] + 1]
+        end = hi
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if indices[mid] < r:
+                lo = mid + 1
+            else:
+                hi = mid
+        if lo == end or indices[lo] != r:
+            missing[n_missing] = t
+            n_missing += 1
+        else:
+            data[lo] += vals[t]
+    return data, missing[:n_missing].copy()
+
+
+@njit(cache=True)
+def csc_union_map(ap, ai, bp, bi, n):
+    """The union of two CSC patterns with sorted rows, (indptr, indices, where) with
+    ``where[k]`` the new position of entry k of the first."""
+    up = np.zeros(n + 1, dtype=np.int32)
+    ui = np.empty(ai.shape[0] + bi.shape[0], dtype=np.int32)
+    where = np.empty(ai.shape[0], dtype=np.int64)
+    k = 0
+    for j in range(n):
+        a, a_end, b, b_end = ap[j], ap[j + 1], bp[j], bp[j + 1]
+        while a < a_end or b < b_end:
+            if b >= b_end or (a < a_end and ai[a] < bi[b]):
+                ui[k] = ai[a]
+                where[a] = k
+                a += 1
+            elif a >= a_end or bi[b] < ai[a]:
+                ui[k] = bi[b]
+                b += 1
+            else:
+                ui[k] = ai[a]
+                where[a] = k
+                a += 1
+                b += 1
+            k += 1
+        up[j + 1] = k
+    return up, ui[:k].copy(), where
+
+
+@njit(cache=True)
+def pinned_slots(indptr, indices, n, pinned):
+    """Slots of a CSC pattern in a pinned dof's row or column: (off-diagonal ones, diagonal ones)."""
+    off = np.empty(indices.shape[0], dtype=np.int64)
+    diag = np.empty(n, dtype=np.int64)
+    no = nd = 0
+    for j in range(n):
+        for s in range(indptr[j], indptr[j + 1]):
+            r = indices[s]
+            if pinned[j] or pinned[r]:
+                if r == j:
+                    diag[nd] = s
+                    nd += 1
+                else:
+                    off[no] = s
+                    no += 1
+    return off[:no].copy(), diag[:nd].copy()

@@ -107,10 +107,16 @@ class Factor:
         data, fits = A.data, False
         if self._pattern is not None:
             pp, pi = self._pattern
-            data, fits = csc_embed(pp, pi, A.indptr, A.indices, A.data, n)
+            if len(pi) == len(A.indices) and np.array_equal(A.indptr, pp) and np.array_equal(A.indices, pi):
+                fits = True                                     # the same pattern (System keeps one per increment)
+            else:
+                data, fits = csc_embed(pp, pi, A.indptr, A.indices, A.data, n)
             if not fits:                                        # grow the pattern: symbolic work again
                 pp, pi = csc_union(pp, pi, A.indptr, A.indices, n)
-                data, _ = csc_embed(pp, pi, A.indptr, A.indices, A.data, n)
+                if len(pi) == len(A.indices):                   # A's pattern holds ours: take it as it is
+                    pp, pi, data = A.indptr, A.indices, A.data
+                else:
+                    data, _ = csc_embed(pp, pi, A.indptr, A.indices, A.data, n)
         else:
             pp, pi = A.indptr, A.indices
         if not fits:

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from .kernels import csc_from_triplets, csc_merge, csc_slots, scatter_add
+from .kernels import csc_from_triplets, csc_scatter, csc_slots, csc_union_map, pinned_slots
 from .layout import Layout
 from .space import PeriodicCell  # or fixture_space.FixtureSpace (same interface)
 
@@ -56,8 +56,8 @@ class System:
     max_step: float = np.inf          # mm a point may move per Newton iteration (minimiser.step)
     pinned: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     _x_ref: np.ndarray | None = field(default=None, repr=False)
-    _pin: np.ndarray | None = field(default=None, repr=False)
-    _pattern: tuple | None = field(default=None, repr=False)   # (rows, indices, indptr, slots) of the fixed triplets
+    _base: "_HessianPattern | None" = field(default=None, repr=False)     # the fixed triplets' pattern
+    _pattern: "_HessianPattern | None" = field(default=None, repr=False)  # this increment's (grown by contacts)
 
     def refresh(self, x: np.ndarray) -> None:
         """Rebuild contact candidate lists at positions x (n_points, 2), once per increment."""
@@ -75,7 +75,8 @@ class System:
         contacts of x_start unless a body moved further than the list margin since.
         ``at_rest``: x_start is the scene's stress-free start (no increment solved yet),
         whose contacts are tangent and carry no normal force.  Once per increment, before
-        the lists are rebuilt for it."""
+        the lists are rebuilt for it; the Hessian's pattern starts again from the fixed one."""
+        self._pattern = None
         for p in self.pieces:
             if hasattr(p, "anchor"):
                 t0 = time.perf_counter()
@@ -118,38 +119,38 @@ class System:
 
     def _assemble(self, trip) -> sp.csc_matrix:
         """(fixed, triplets) of every piece -> CSC with sorted rows, the whole diagonal present
-        and the pinned rows and columns unit.  The triplets of a piece with a ``fixed_pattern``
-        (the elements: their connectivity never changes) are scattered onto a pattern built at
-        the first assembly; the rest (contacts, changing every evaluation) are summed into
-        their own CSC and merged in (compiled: ``kernels``)."""
+        and the pinned rows and columns unit.  The values go straight onto the increment's
+        pattern (``_HessianPattern``): the fixed triplets (the elements, whose connectivity
+        never changes) at slots found once, the rest (contacts) by a search in their column;
+        a contact outside it grows the pattern (kept until the next increment, ``anchor``), so
+        Newton's factor (``minimiser.Factor``) meets the same pattern again and refactors it
+        numerically.  Entries of contacts that have opened stay as explicit zeros."""
         n = self.layout.n_dof
-        if self._pin is None or len(self._pin) != n or not np.array_equal(np.flatnonzero(self._pin), self.pinned):
-            self._pin = np.zeros(n, dtype=bool)
-            self._pin[self.pinned] = True
         fixed = [t for f, t in trip if f]             # the elements (soft and, meshed, hard): one cached pattern
         dynamic = [t for f, t in trip if not f]
-
-        def stack(ts):
-            if not ts:
-                return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0)
-            return (np.concatenate([t[0] for t in ts]).astype(np.int64, copy=False),
-                    np.concatenate([t[1] for t in ts]).astype(np.int64, copy=False),
-                    np.concatenate([t[2] for t in ts]).astype(float, copy=False))
-
-        dd, di, dp = csc_from_triplets(*stack(dynamic), n)
-        if fixed:
-            key = tuple(t[0] for t in fixed)          # the pieces' own (persistent) index arrays
-            pat = self._pattern
-            if pat is None or len(pat[0]) != len(key) or any(a is not b for a, b in zip(pat[0], key)):
-                rows, cols = (np.concatenate([t[k] for t in fixed]) for k in (0, 1))
-                _, fi, fp = csc_from_triplets(rows, cols, np.zeros(len(rows)), n)
-                pat = self._pattern = (key, fi, fp, csc_slots(fp, fi, rows, cols))
-            _, fi, fp, slots = pat
-            vals = fixed[0][2] if len(fixed) == 1 else np.concatenate([t[2] for t in fixed])
-            data, indices, indptr = csc_merge(fp, fi, scatter_add(len(fi), slots, vals), dp, di, dd, n, self._pin)
-        else:
-            data, indices, indptr = csc_merge(dp, di, dd, dp[:1].repeat(n + 1), di[:0], dd[:0], n, self._pin)
-        H = sp.csc_matrix((data, indices, indptr), shape=(n, n))
+        key = tuple(t[0] for t in fixed)               # the pieces' own (persistent) index arrays
+        base = self._base
+        if base is None or len(base.key) != len(key) or any(a is not b for a, b in zip(base.key, key)):
+            rows, cols = (_stack([t[k] for t in fixed], np.int64) for k in (0, 1))
+            base = self._base = _HessianPattern.of_triplets(key, rows, cols, n)
+            self._pattern = None
+        pat = self._pattern if self._pattern is not None else base
+        fv = _stack([t[2] for t in fixed], float)
+        dr, dc, dv = (_stack([t[k] for t in dynamic], dtype) for k, dtype in ((0, np.int64), (1, np.int64), (2, float)))
+        data, missing = csc_scatter(pat.indptr, pat.indices, pat.fixed_slots, fv, dr, dc, dv)
+        if len(missing):                              # a new contact: grow the pattern, move the values onto it
+            pat, where = pat.grown(dr[missing], dc[missing], n)
+            moved = np.zeros(len(pat.indices))
+            moved[where] = data
+            data, still = csc_scatter(pat.indptr, pat.indices, where[:0], data[:0],
+                                      dr[missing], dc[missing], dv[missing])
+            assert not len(still)
+            data += moved
+        self._pattern = pat
+        off, diag = pat.pinned(self.pinned, n)
+        data[off] = 0.0
+        data[diag] = 1.0
+        H = sp.csc_matrix((data, pat.indices, pat.indptr), shape=(n, n))
         H.has_sorted_indices = True
         return H
 
@@ -168,3 +169,42 @@ class System:
     def dW_dF(self, x: np.ndarray) -> np.ndarray:
         """∂W/∂F̄ (2, 2) at fixed positions (N·mm/mm): the virial of the cross-cell forces."""
         return np.sum([e.dW_dF for e in self.evaluate(x, order=1)], axis=0)
+
+
+def _stack(arrays, dtype) -> np.ndarray:
+    if not arrays:
+        return np.zeros(0, dtype=dtype)
+    return arrays[0].astype(dtype, copy=False) if len(arrays) == 1 else np.concatenate(arrays).astype(dtype, copy=False)
+
+
+@dataclass(frozen=True)
+class _HessianPattern:
+    """A CSC pattern (sorted rows, whole diagonal) holding the fixed triplets, their slots in
+    it, and the slots of the pinned rows and columns (cached for one ``pinned``)."""
+
+    key: tuple
+    indptr: np.ndarray
+    indices: np.ndarray
+    fixed_slots: np.ndarray
+    _pins: dict = field(default_factory=dict, compare=False)
+
+    @classmethod
+    def of_triplets(cls, key, rows, cols, n):
+        _, indices, indptr = csc_from_triplets(rows, cols, np.zeros(len(rows)), n)
+        return cls(key, indptr, indices, csc_slots(indptr, indices, rows, cols))
+
+    def grown(self, rows, cols, n) -> tuple["_HessianPattern", np.ndarray]:
+        """This pattern with the entries (rows, cols) added, and where its entries went."""
+        _, bi, bp = csc_from_triplets(rows, cols, np.zeros(len(rows)), n)
+        indptr, indices, where = csc_union_map(self.indptr, self.indices, bp, bi, n)
+        return _HessianPattern(self.key, indptr, indices, where[self.fixed_slots]), where
+
+    def pinned(self, pinned: np.ndarray, n: int):
+        """(off-diagonal, diagonal) slots in the rows and columns of the dofs ``pinned``."""
+        k = pinned.tobytes()
+        if k not in self._pins:
+            mask = np.zeros(n, dtype=np.bool_)
+            mask[pinned] = True
+            self._pins.clear()
+            self._pins[k] = pinned_slots(self.indptr, self.indices, n, mask)
+        return self._pins[k]

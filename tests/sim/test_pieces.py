@@ -414,3 +414,52 @@ def test_a_local_turn_whose_cut_step_climbs_is_damped_alone():
     assert not s.failed and s.energy < 0.0
     assert abs(s.x[2]) <= max_step and abs(s.x[0]) <= max_step
     assert s.mu < 1e-8
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10_000), n_pts=st.integers(2, 30))
+def test_hessian_assembly_on_the_increments_growing_pattern_is_the_triplet_sum(seed, n_pts):
+    """System._assemble: fixed triplets (elements) and changing ones (contacts) summed onto
+    one pattern per increment — equal to the dense sum of the triplets, pinned rows and
+    columns unit, for a first set of contacts, a second with new ones (the pattern grows
+    and keeps the first's entries as zeros), and again after ``anchor`` (a new increment:
+    the pattern starts from the fixed one)."""
+    from types import SimpleNamespace
+
+    from granular_cli.sim.system import System
+
+    rng = np.random.default_rng(seed)
+    n = 2 * n_pts
+
+    def triplets(k):
+        return rng.integers(0, n, k), rng.integers(0, n, k), rng.standard_normal(k)
+
+    fixed = triplets(5 * n)
+    pinned = np.unique(rng.integers(0, n, rng.integers(0, 3)))
+    system = System(SimpleNamespace(n_dof=n), None, [], pinned=pinned)
+
+    def expected(*sets):
+        A = np.zeros((n, n))
+        for r, c, v in sets:
+            np.add.at(A, (r, c), v)
+        A[pinned, :] = 0.0
+        A[:, pinned] = 0.0
+        A[pinned, pinned] = 1.0
+        return A
+
+    first, second = triplets(n), triplets(n)
+    H1 = system._assemble([(True, fixed), (False, first)])
+    np.testing.assert_allclose(H1.toarray(), expected(fixed, first), rtol=1e-12, atol=1e-12)
+    H2 = system._assemble([(True, fixed), (False, second)])
+    np.testing.assert_allclose(H2.toarray(), expected(fixed, second), rtol=1e-12, atol=1e-12)
+    for H in (H1, H2):
+        assert H.has_sorted_indices and np.all(np.diff(H.indices[H.indptr[0]:H.indptr[1]]) > 0)
+        assert np.all(H.diagonal()[pinned] == 1.0)
+    held = {(int(i), j) for j in range(n) for i in H2.indices[H2.indptr[j]:H2.indptr[j + 1]]}    # H2's pattern
+    assert {(int(r), int(c)) for r, c in zip(first[0], first[1])} <= held      # the first contacts' entries kept
+    again = system._assemble([(True, fixed), (False, second)])
+    assert np.array_equal(again.indices, H2.indices) and np.array_equal(again.indptr, H2.indptr)
+    system.anchor(None, None)                                       # a new increment
+    H3 = system._assemble([(True, fixed), (False, second)])
+    np.testing.assert_allclose(H3.toarray(), expected(fixed, second), rtol=1e-12, atol=1e-12)
+    assert H3.nnz <= H2.nnz
