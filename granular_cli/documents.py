@@ -257,7 +257,11 @@ class SceneResolution(BaseModel):
     per boundary node in units of G0 (soft contacts) and ``penalty_hard`` for hard–hard;
     ``smoothing``: the contact law's onset width in units of h/penalty (an accuracy
     for time trade, docs/sim.md); ``max_iterations``: Newton iterations per solve before
-    the increment is cut back — a solve whose energy is still falling goes on, to 4×."""
+    the increment is cut back — a solve whose energy is still falling goes on, to 4×;
+    ``friction_passes``: how many times a converged increment is solved again with its
+    friction lagged from its own end (normal forces, tangents and contacts at the solution,
+    slip still from the increment's start) — 0 lags them from the start only, so a contact
+    that closes within the increment has no friction in it (sim/friction.py)."""
 
     model_config = ConfigDict(frozen=True, extra="forbid")
 
@@ -268,6 +272,7 @@ class SceneResolution(BaseModel):
     penalty_hard: float = Field(default=1000.0, gt=0)
     max_cutbacks: int = Field(default=4, ge=0)
     smoothing: float = Field(default=1.0, gt=0, le=100)
+    friction_passes: int = Field(default=0, ge=0, le=5)
 
 
 class ScenePart(BaseModel):

@@ -27,7 +27,8 @@ def accuracy(
     specimen: bool = typer.Option(False, "--specimen", help="The design's 5×3 specimen in its fixture (the "
                                   "paper's 111 parts) instead of the periodic unit cell."),
     rings: Optional[str] = typer.Option(None, "--rings", help="With --specimen: the built-in levels, mesh rings "
-                                        f"per soft piece (default {','.join(str(r) for r in FIXTURE_LEVELS)})."),
+                                        f"per soft piece (default {','.join(str(r) for r in FIXTURE_LEVELS)}); "
+                                        "R:P adds P friction passes (e.g. 4,4:1,6)."),
     mu: Optional[float] = typer.Option(None, "--mu", help="Friction, particles and walls, in both codes "
                                        "(default: 0 for the unit cell, the paper's 0.1 for the specimen)."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Draw error against wall time (.png/.svg)."),
@@ -71,11 +72,15 @@ def accuracy(
         raise InputError(f"--rings {rings!r} is for --specimen; the unit cell's levels are sim/accuracy.py's LEVELS")
     rings = ",".join(str(r) for r in FIXTURE_LEVELS) if rings is None else rings
     try:
-        ring_levels = [int(r) for r in rings.split(",") if r.strip()]
+        ring_levels = [tuple(int(v) for v in r.split(":")) for r in rings.split(",") if r.strip()]
     except ValueError:
-        raise InputError(f"--rings {rings!r} is not a comma-separated list of whole numbers") from None
-    if specimen and not (ring_levels and all(2 <= r <= 16 for r in ring_levels)):
-        raise InputError(f"--rings {rings!r}: each level must be 2 … 16 rings")
+        raise InputError(f"--rings {rings!r} is not a comma-separated list of whole numbers (R or R:P)") from None
+    if specimen and not (ring_levels and all(len(lv) in (1, 2) and 2 <= lv[0] <= 16 and 0 <= lv[-1] <= 5
+                                             for lv in ring_levels)):
+        raise InputError(f"--rings {rings!r}: each level must be 2 … 16 rings, with 0 … 5 friction passes after a ':'")
+    if specimen and mu == 0 and any(len(lv) == 2 and lv[1] for lv in ring_levels):
+        raise InputError(f"--rings {rings!r}: friction passes need friction; valid: --mu > 0 or no ':P'")
+    ring_levels = [lv[0] if len(lv) == 1 else lv for lv in ring_levels]
     d = load_document(design_file, expect=("design",)) if design_file else make_design()
     mats = open_db(db)
     soft, hard = mats.get(d.soft_material), mats.get(d.hard_material)

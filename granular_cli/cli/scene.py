@@ -35,6 +35,9 @@ def scene(
                                          f"disc (0 ≤ s ≤ {MAX_RADIUS_SCATTER:g}; e.g. 0.01 for 1 %)."),
     position_scatter: float = typer.Option(0.0, "--position-scatter", help="Imperfections: std of each centre "
                                            "coordinate, mm (0 ≤ s ≤ a quarter of the smallest radius)."),
+    friction_passes: int = typer.Option(0, "--friction-passes", help="With friction: re-solve each increment N "
+                                        "times (0–5) with its friction lagged from its own end, not its start "
+                                        "(closer to CalculiX on the specimen, ≈1.5× the time per pass; docs/sim.md)."),
     seed: int = typer.Option(0, "--seed", help="Seed of the symmetry-breaking jitter and of the imperfections."),
     hard_particles: str = typer.Option("auto", "--hard-particles", help="auto: hard discs rigid when E_hard/E0_soft "
                                        "≥ 100, else meshed and elastic; deformable: always meshed (to check the rigid "
@@ -60,6 +63,7 @@ def scene(
     from ..files import check_writable, write_text
     from ..materials import get_material
     from ..sim import FIXTURE_MAX_ITERATIONS, FIXTURE_RINGS, scene_from_design, scene_from_specimen
+    from ..sim.effects import derive_effects
     from ..sim.scene import check_hard_particles
 
     check_writable(output, force=force)
@@ -75,17 +79,21 @@ def scene(
         step["d_strain"] = d_strain
     if rings is not None and not 2 <= rings <= 40:
         raise InputError(f"--rings = {rings} is outside 2–40")
+    if not 0 <= friction_passes <= 5:
+        raise InputError(f"--friction-passes = {friction_passes} is outside 0–5")
     doc = load_document(design_file, expect=("design", "specimen"))
     imperfections = _imperfections(doc, radius_scatter, position_scatter, seed)
     if doc.kind == "specimen":
         if cells != "1x1":
             raise InputError(f"--cells = {cells} applies to unit cells; a specimen scene has the specimen's own "
                              f"{doc.cells[0]}x{doc.cells[1]} periods (valid: leave --cells out)")
-        res = SceneResolution(rings=rings or FIXTURE_RINGS, max_iterations=FIXTURE_MAX_ITERATIONS)
+        res = SceneResolution(rings=rings or FIXTURE_RINGS, max_iterations=FIXTURE_MAX_ITERATIONS,
+                              friction_passes=friction_passes)
         sc = scene_from_specimen(doc, get_material(doc.soft_material), get_material(doc.hard_material),
                                  strain=strain, unload=unload, **step, mu=mu,
                                  mu_wall=mu if mu_wall is None else mu_wall, resolution=res,
                                  imperfections=imperfections, seed=seed, hard_particles=hard_particles)
+        derive_effects(sc)                # a scene the simulator would refuse is refused here, before writing
         write_text(output, sc.to_json(), force=force)
         if json_out:
             return print_json(sc.model_dump(mode="json"))
@@ -96,8 +104,10 @@ def scene(
     rings = rings or 8
     sc = scene_from_design(design, get_material(design.soft_material), get_material(design.hard_material),
                            cells=(m1, m2), strain=strain, unload=unload, **step, mu=mu,
-                           resolution=SceneResolution(rings=rings), imperfections=imperfections, seed=seed,
+                           resolution=SceneResolution(rings=rings, friction_passes=friction_passes),
+                           imperfections=imperfections, seed=seed,
                            hard_particles=hard_particles)
+    derive_effects(sc)
     write_text(output, sc.to_json(), force=force)
     if json_out:
         return print_json(sc.model_dump(mode="json"))

@@ -71,7 +71,9 @@ def simulate(
     from rich.table import Table
 
     c = console()
-    c.print(f"effects: {', '.join(result.effects)}")
+    passes = sc.resolution.friction_passes if "friction" in result.effects else 0
+    c.print(f"effects: {', '.join(result.effects)}" + (f" (friction lagged from each increment's end: "
+                                                        f"{passes} pass{'es' if passes > 1 else ''})" if passes else ""))
     t = Table(title="time share per effect")
     t.add_column("effect")
     t.add_column("share", justify="right")

@@ -86,17 +86,21 @@ def run_levels(design, soft, hard, *, strain: float = -0.2, mu: float = 0.0, lev
 
 def run_fixture_levels(specimen, soft, hard, *, strain: float = -0.2, mu: float = 0.1,
                        levels=FIXTURE_LEVELS, on_level=None) -> list[Level]:
-    """Run the built-in simulator on ``specimen`` in its fixture at each mesh level (rings) to
-    ``strain``, with particle and wall friction μ (the paper's FE: 0.1)."""
+    """Run the built-in simulator on ``specimen`` in its fixture at each level to ``strain``,
+    with particle and wall friction μ (the paper's FE: 0.1).  A level is a mesh (rings), or
+    (rings, friction passes) — ``SceneResolution.friction_passes``, with friction only."""
     from ..documents import SceneResolution
     from .specimen_scene import FIXTURE_MAX_ITERATIONS, scene_from_specimen
 
-    return [_timed_level(f"built-in {rings} rings",
-                         scene_from_specimen(specimen, soft, hard, strain=strain, mu=mu, mu_wall=mu,
-                                             resolution=SceneResolution(rings=rings,
-                                                                        max_iterations=FIXTURE_MAX_ITERATIONS)),
-                         on_level)
-            for rings in levels]
+    out = []
+    for level in levels:
+        rings, passes = (level, 0) if isinstance(level, int) else level
+        name = f"built-in {rings} rings" + (f", {passes} friction pass{'es' if passes > 1 else ''}" if passes else "")
+        scene = scene_from_specimen(specimen, soft, hard, strain=strain, mu=mu, mu_wall=mu,
+                                    resolution=SceneResolution(rings=rings, max_iterations=FIXTURE_MAX_ITERATIONS,
+                                                               friction_passes=passes))
+        out.append(_timed_level(name, scene, on_level))
+    return out
 
 
 def _timed_level(name: str, scene, on_level) -> Level:

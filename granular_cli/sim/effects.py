@@ -82,6 +82,10 @@ def derive_effects(scene: Scene) -> tuple[str, ...]:
         effects.append("imperfections")
     if has_friction(scene):
         effects.append("friction")
+    elif scene.resolution.friction_passes:
+        raise UnsupportedEffectError(f"friction_passes = {scene.resolution.friction_passes} asks for friction "
+                                     "passes, but the scene has no friction (μ = 0); valid: friction_passes = 0, "
+                                     "or μ > 0 (granular scene --mu)")
     return tuple(effects)
 
 

@@ -19,7 +19,8 @@ shift s = F̄ L0 n of a periodic neighbour), and the frictional work is
 minimises, its gradient is the friction force (|f_t| ≤ μλ exactly), its Hessian
 μλ H_ε'' ∇u⊗∇u is exact and positive semi-definite.  ε = h / penalty, the penetration
 a soft node takes under a force G0·h (the soft contact's onset width at smoothing 1).  Limits, stated: λ and t are those of the increment's start (a
-contact that closes within an increment gets its friction from the next one), and a
+contact that closes within an increment gets its friction from the next one, unless the
+scene asks for friction passes, below), and a
 stuck contact carries over no tangential spring from one increment to the next — under
 a steady tangential load it creeps by at most ε per increment.  The contacts are read
 through the pieces' candidate lists as they stand (``System.anchor``).  The first
@@ -31,6 +32,14 @@ increment 40–190 Newton iterations; on the specimen, whose walls read their ga
 directly (no candidate list), they cost 87–174 iterations against 40–46 (seventh
 session).  Hard discs turn when there is friction
 (``Layout.rotations``).
+
+Friction passes (ninth session; ``SceneResolution.friction_passes``): a converged increment
+x⁰ → x¹ is solved again from x¹ with λ, t and the contacts lagged from x¹ and the slip still
+from x⁰ — one step of the fixed point whose limit is friction with the normal forces of the
+increment's end (implicit Coulomb friction; incremental-potential contact codes lag it the
+same way).  A rearranging specimen closes many contacts within one increment whatever its
+size (a snap), and the start's lag leaves them frictionless there; a pass gives them their
+friction.
 """
 
 from __future__ import annotations
@@ -123,11 +132,17 @@ class Friction:
         self.x0 = None
         self.s0 = np.zeros((0, 2))
 
-    def anchor(self, x0: np.ndarray, F0: np.ndarray, at_rest: bool = False) -> None:
+    def anchor(self, x0: np.ndarray, F0: np.ndarray, at_rest: bool = False, contacts_at=None) -> None:
         """Lag λ, t and the material points at the increment's start x0 (n_points, 2);
-        ``at_rest`` (the stress-free start): no contacts — see the module docstring."""
-        self.c = FrictionalContacts.empty() if at_rest else FrictionalContacts.concat(
-            [p.frictional_contacts(x0, F0).with_mu(mu) for p, mu in self.sources])
+        ``at_rest`` (the stress-free start): no contacts — see the module docstring.
+        ``contacts_at`` = (x1, F1): take the contacts, λ and t there instead (the increment's
+        own solution: a friction pass), the slip still counted from x0."""
+        if contacts_at is None:
+            self.c = FrictionalContacts.empty() if at_rest else FrictionalContacts.concat(
+                [p.frictional_contacts(x0, F0).with_mu(mu) for p, mu in self.sources])
+        else:
+            self.c = FrictionalContacts.concat([p.frictional_contacts(*contacts_at).with_mu(mu)
+                                                for p, mu in self.sources])
         self.x0 = np.array(x0, dtype=float, copy=True)
         self.s0 = self.space.shifts(F0, self.c.n)
 

@@ -208,6 +208,34 @@ def _still_falling(energies: list, max_it: int) -> bool:
     return drop > 0 and energies[-1 - window] - energies[-1] >= _PROGRESS * drop
 
 
+def _friction_passes(system: System, passes: int, x_start, F_start, x, F, solve, at_rest: bool = False):
+    """``SceneResolution.friction_passes``: up to ``passes`` re-solves of a converged increment
+    x_start → x with the friction lagged from x (``Friction.anchor(contacts_at=)``), each from
+    the last solution; they stop early when one needs no iteration (the fixed point reached
+    to the force tolerance).  A pass that does not converge is dropped — the state before it
+    is an equilibrium of the last lag — and said.  Returns (x, iterations, energy
+    histories, note or None)."""
+    friction = next((p for p in system.pieces if isinstance(p, Friction)), None)
+    its, hists = 0, []
+    if friction is None:
+        return x, its, hists, None
+    lag = None                                            # the lag x is an equilibrium of: the start's
+    for k in range(passes):
+        t0 = time.perf_counter()
+        friction.anchor(x_start, F_start, contacts_at=(x, F))
+        system.timings[friction.name] += time.perf_counter() - t0
+        xn, ok, n, hist = solve(x)
+        its += n
+        hists.append(hist)
+        if not ok:                                        # back to the lag x was solved with
+            friction.anchor(x_start, F_start, at_rest, contacts_at=lag)
+            return x, its, hists, f"friction pass {k + 1} did not converge; the state before it is kept"
+        lag, x = (x, F), xn
+        if n == 0:
+            break
+    return x, its, hists, None
+
+
 def _start(system: System, x_base, F_base, F, d_eps, velocity, at_rest: bool = False) -> np.ndarray:
     """Newton's start for the increment to F (``system.F_bar``): the secant or the affine
     prediction, whichever has the lower energy (after an event — a hard disc slipping into
@@ -287,6 +315,14 @@ def simulate(scene: Scene, progress=None) -> Result:
                 xn, ok, its, hist = xp, False, 0, np.zeros(0)
             its_total += its
             hist_all.append(hist)
+            if ok and res.friction_passes:
+                xn, its, hists, note = _friction_passes(system, res.friction_passes, x_base, F_base, xn, F,
+                                                        lambda xs: _solve_increment(system, xs, tol, res.max_iterations,
+                                                                                    free), at_rest)
+                its_total += its
+                hist_all.extend(hists)
+                if note:
+                    warnings.append(f"increment to ε = {target:.4f}: {note}")
             if not ok and cutbacks < res.max_cutbacks:
                 cutbacks += 1
                 mid = 0.5 * (eps_base + target)

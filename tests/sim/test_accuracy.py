@@ -39,13 +39,13 @@ def test_bench_accuracy_specimen_levels(tmp_path):
     """--specimen: the built-in levels run on the 111-part specimen in its fixture (μ = 0.1 by
     default, the paper's), finest level the reference when CalculiX is left out; finer levels
     have more dof."""
-    r = run_cli("bench", "accuracy", "--specimen", "--ccx-mesh", "", "--rings", "2,3", "--strain", "-0.03",
+    r = run_cli("bench", "accuracy", "--specimen", "--ccx-mesh", "", "--rings", "2,3:1", "--strain", "-0.03",
                 "--json", env={"GRANULAR_DB": str(tmp_path / "db.sqlite")})
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
-    assert out["model"] == "specimen" and out["mu"] == 0.1 and out["reference"] == "built-in 3 rings"
+    assert out["model"] == "specimen" and out["mu"] == 0.1 and out["reference"] == "built-in 3 rings, 1 friction pass"
     lv = out["levels"]
-    assert [x["name"] for x in lv] == ["built-in 2 rings", "built-in 3 rings"]
+    assert [x["name"] for x in lv] == ["built-in 2 rings", "built-in 3 rings, 1 friction pass"]
     assert lv[0]["dof"] < lv[1]["dof"] and lv[1]["error"] == 0.0 and np.isfinite(lv[0]["error"])
     assert all(min(x["strain"]) == pytest.approx(-0.03) for x in lv)
     assert all(x["compared_over"] == [pytest.approx(-0.03), 0.0] and x["converged"] for x in lv)
@@ -53,6 +53,8 @@ def test_bench_accuracy_specimen_levels(tmp_path):
 
 @pytest.mark.parametrize("args, name", [(("--specimen", "--rings", "4,x"), "--rings"),
                                         (("--specimen", "--rings", "1"), "--rings"),
+                                        (("--specimen", "--rings", "4:9"), "--rings"),
+                                        (("--specimen", "--mu", "0", "--rings", "4:1"), "--rings"),
                                         (("--mu", "-0.1"), "--mu"), (("--mu", "nan"), "--mu"),
                                         (("--ccx-mesh", "1.2,-0.6"), "--ccx-mesh"),
                                         (("--strain", "0.1"), "--strain")])

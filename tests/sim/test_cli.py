@@ -176,3 +176,17 @@ def test_hard_particles_deformable_meshes_the_hard_discs_and_a_bad_value_is_refu
     r = cli("scene", d, "--hard-particles", "elastic", "-o", tmp_path / "bad.json")
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "elastic" in r.stderr and "auto, deformable" in r.stderr
     assert not (tmp_path / "bad.json").exists()
+
+
+def test_friction_passes_option_needs_friction_and_a_small_count(cli, tmp_path):
+    d = tmp_path / "design.json"
+    assert cli("design", "-o", d).returncode == 0
+    for args, word in ((("--friction-passes", "1"), "friction"), (("--mu", "0.1", "--friction-passes", "9"), "0–5")):
+        out = tmp_path / "refused.json"
+        r = cli("scene", d, "--strain", "-0.02", *args, "-o", out)
+        assert r.returncode == 2 and r.stderr.count("\n") == 1 and word in r.stderr and not out.exists(), r.stderr
+    s = tmp_path / "passes.json"
+    assert cli("scene", d, "--strain", "-0.02", "--mu", "0.1", "--friction-passes", "1", "-o", s).returncode == 0
+    assert json.loads(s.read_text())["resolution"]["friction_passes"] == 1
+    r = cli("simulate", s)
+    assert r.returncode == 0 and "1 pass" in r.stdout, r.stderr

@@ -237,3 +237,28 @@ def test_relaxed_turns_lower_the_total_energy_and_move_nothing_else():
     assert set(np.flatnonzero(moved)) <= set(L.rotation_points()) and np.all(xr[:, 1] == x[:, 1])
     assert system.energy(xr.ravel(), 1)[0] < system.energy(x.ravel(), 1)[0]
     assert friction.relax_turns(xr, F) is None          # relaxed again, no turn moves more than 1e-3 ε
+
+
+def test_friction_passes_give_the_increments_own_contacts_friction_and_converge():
+    """SceneResolution.friction_passes: the first increment, from the stress-free start, lags
+    no contacts (its σ is the frictionless one, exactly); a pass re-solves it with the
+    friction lagged from its own end, so its contacts now rub (measured: σ_eng(−0.02)
+    −0.01177 → −0.01287 MPa); more passes converge — the fixed point contracts (3 passes move
+    σ by under a fifth of what the first did; measured 5 %) — and every solve's energy falls."""
+    d = make_design()
+
+    def run(mu, passes):
+        sc = scene_from_design(d, SOFT, HARD, strain=-0.04, d_strain=0.02, mu=mu,
+                               resolution=SceneResolution(friction_passes=passes))
+        return simulate(sc)
+
+    free, lagged, one, three = run(0.0, 0), run(0.1, 0), run(0.1, 1), run(0.1, 3)
+    assert lagged.stress_MPa[0] == pytest.approx(free.stress_MPa[0], rel=1e-12)     # same path, no friction
+    assert one.stress_MPa[0] < 1.03 * free.stress_MPa[0]                            # compression: more negative
+    step1 = abs(one.stress_MPa - lagged.stress_MPa).max()
+    assert abs(three.stress_MPa - one.stress_MPa).max() < 0.2 * step1
+    for r in (one, three):
+        assert r.converged.all() and not r.warnings
+        for solves in r.energy_histories:
+            assert len(solves) >= 2                                 # the increment's solve and its pass(es)
+            assert all(np.all(np.diff(h) <= 1e-12 * max(1.0, abs(h[0]))) for h in solves)
