@@ -234,7 +234,9 @@ def _line_search(state: NewtonState, d: np.ndarray, energy_fn, extend: bool, max
     """Armijo backtracking along the descent direction d from α = 1 (evaluated with its
     Hessian when ``hessian_first``: after a full step the next is usually accepted too;
     after a cut one it often is not, and its Hessian would be wasted), extended
-    (α = 2, 4, …) when ``extend`` and the full step is accepted.
+    (α = 2, 4, …) when ``extend``, the full step is accepted and the energy still falls
+    along d there (d·g(1) < 0: otherwise α = 2 would climb, and its evaluation is saved —
+    ninth session: 3.3–3.5 instead of 3.4–3.7 evaluations per iteration on the specimen).
     Returns (x, E, g, H or None, α, max |x_new − x|) or None."""
     x, slope = state.x, _dot(d, state.grad)
     alpha = 1.0
@@ -246,7 +248,7 @@ def _line_search(state: NewtonState, d: np.ndarray, energy_fn, extend: bool, max
             alpha *= 0.5
             continue
         if Et <= state.energy + _ARMIJO * alpha * slope:
-            if alpha == 1.0 and extend:
+            if alpha == 1.0 and extend and _dot(d, np.where(state.free, gt, 0.0)) < 0:
                 xt, Et, gt, alpha, Ht = _expand(x, d, xt, Et, gt, Ht, energy_fn, max_alpha, state.relax)
             return xt, Et, gt, Ht, alpha, float(np.max(np.abs(xt - x)))     # the move (relaxed turns too)
         alpha *= 0.5
