@@ -71,16 +71,7 @@ def accuracy(
     if rings is not None and not specimen:
         raise InputError(f"--rings {rings!r} is for --specimen; the unit cell's levels are sim/accuracy.py's LEVELS")
     rings = ",".join(str(r) for r in FIXTURE_LEVELS) if rings is None else rings
-    try:
-        ring_levels = [tuple(int(v) for v in r.split(":")) for r in rings.split(",") if r.strip()]
-    except ValueError:
-        raise InputError(f"--rings {rings!r} is not a comma-separated list of whole numbers (R or R:P)") from None
-    if specimen and not (ring_levels and all(len(lv) in (1, 2) and 2 <= lv[0] <= 16 and 0 <= lv[-1] <= 5
-                                             for lv in ring_levels)):
-        raise InputError(f"--rings {rings!r}: each level must be 2 … 16 rings, with 0 … 5 friction passes after a ':'")
-    if specimen and mu == 0 and any(len(lv) == 2 and lv[1] for lv in ring_levels):
-        raise InputError(f"--rings {rings!r}: friction passes need friction; valid: --mu > 0 or no ':P'")
-    ring_levels = [lv[0] if len(lv) == 1 else lv for lv in ring_levels]
+    ring_levels = parse_fixture_levels(rings, mu) if specimen else []
     d = load_document(design_file, expect=("design",)) if design_file else make_design()
     mats = open_db(db)
     soft, hard = mats.get(d.soft_material), mats.get(d.hard_material)
@@ -176,3 +167,18 @@ def plot_frontier(rows: list[dict], path: Path, *, force: bool = False) -> None:
 
 def register(app: typer.Typer) -> None:
     app.add_typer(bench_app, name="bench")
+
+
+def parse_fixture_levels(text: str, mu: float) -> list:
+    """``--rings`` of ``bench accuracy --specimen``: "3,4,4:1,6" -> [3, 4, (4, 1), 6] — rings, or
+    (rings, friction passes); InputError naming the option otherwise."""
+    try:
+        levels = [tuple(int(v) for v in r.split(":")) for r in text.split(",") if r.strip()]
+    except ValueError:
+        raise InputError(f"--rings {text!r} is not a comma-separated list of whole numbers (R or R:P)") from None
+    if not levels or not all(len(lv) in (1, 2) and 2 <= lv[0] <= 16 and (len(lv) == 1 or 0 <= lv[1] <= 5)
+                             for lv in levels):
+        raise InputError(f"--rings {text!r}: each level must be 2 … 16 rings, with 0 … 5 friction passes after a ':'")
+    if mu == 0 and any(len(lv) == 2 and lv[1] for lv in levels):
+        raise InputError(f"--rings {text!r}: friction passes need friction; valid: --mu > 0 or no ':P'")
+    return [lv[0] if len(lv) == 1 else lv for lv in levels]

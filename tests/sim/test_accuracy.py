@@ -87,3 +87,14 @@ def test_bench_accuracy_draws_the_frontier_and_keeps_an_existing_plot(tmp_path):
     again = run_cli(*args, env={"GRANULAR_DB": str(tmp_path / "db.sqlite")})
     assert again.returncode == 2 and str(plot) in again.stderr and len(again.stderr.strip().splitlines()) == 1
     assert plot.read_bytes() == before
+
+
+def test_fixture_levels_parse_rings_and_friction_passes():
+    from granular_cli.cli.bench import parse_fixture_levels
+    from granular_cli.errors import InputError
+
+    assert parse_fixture_levels("3,4,4:1,6", 0.1) == [3, 4, (4, 1), 6]
+    assert parse_fixture_levels("16,2:0", 0.0) == [16, (2, 0)]
+    for bad, mu in (("4:1", 0.0), ("4:6", 0.1), ("17", 0.1), ("4:1:2", 0.1), ("", 0.1), ("a", 0.1)):
+        with pytest.raises(InputError, match="--rings"):
+            parse_fixture_levels(bad, mu)
