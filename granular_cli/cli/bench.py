@@ -181,4 +181,4 @@ def parse_fixture_levels(text: str, mu: float) -> list:
         raise InputError(f"--rings {text!r}: each level must be 2 … 16 rings, with 0 … 5 friction passes after a ':'")
     if mu == 0 and any(len(lv) == 2 and lv[1] for lv in levels):
         raise InputError(f"--rings {text!r}: friction passes need friction; valid: --mu > 0 or no ':P'")
-    return [lv[0] if len(lv) == 1 else lv for lv in levels]
+    return [lv[0] if len(lv) == 1 or lv[1] == 0 else lv for lv in levels]    # "4:0" is level 4

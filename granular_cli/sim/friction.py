@@ -146,6 +146,13 @@ class Friction:
         self.x0 = np.array(x0, dtype=float, copy=True)
         self.s0 = self.space.shifts(F0, self.c.n)
 
+    def lagged(self):
+        """The lag as it stands (contacts, x0, their shifts), for ``restore``."""
+        return self.c, self.x0, self.s0
+
+    def restore(self, lag) -> None:
+        self.c, self.x0, self.s0 = lag
+
     def slip(self, x: np.ndarray, F_bar: np.ndarray) -> np.ndarray:
         """(k,) u_k, mm."""
         c = self.c

@@ -208,7 +208,7 @@ def _still_falling(energies: list, max_it: int) -> bool:
     return drop > 0 and energies[-1 - window] - energies[-1] >= _PROGRESS * drop
 
 
-def _friction_passes(system: System, passes: int, x_start, F_start, x, F, solve, at_rest: bool = False):
+def _friction_passes(system: System, passes: int, x_start, F_start, x, F, solve):
     """``SceneResolution.friction_passes``: up to ``passes`` re-solves of a converged increment
     x_start → x with the friction lagged from x (``Friction.anchor(contacts_at=)``), each from
     the last solution; they stop early when one needs no iteration (the fixed point reached
@@ -219,18 +219,18 @@ def _friction_passes(system: System, passes: int, x_start, F_start, x, F, solve,
     its, hists = 0, []
     if friction is None:
         return x, its, hists, None
-    lag = None                                            # the lag x is an equilibrium of: the start's
     for k in range(passes):
+        lag = friction.lagged()                           # the lag x is an equilibrium of
         t0 = time.perf_counter()
         friction.anchor(x_start, F_start, contacts_at=(x, F))
         system.timings[friction.name] += time.perf_counter() - t0
         xn, ok, n, hist = solve(x)
         its += n
         hists.append(hist)
-        if not ok:                                        # back to the lag x was solved with
-            friction.anchor(x_start, F_start, at_rest, contacts_at=lag)
+        if not ok:                                        # back to that lag, as it was (not rebuilt
+            friction.restore(lag)                         # from candidate lists the pass has moved)
             return x, its, hists, f"friction pass {k + 1} did not converge; the state before it is kept"
-        lag, x = (x, F), xn
+        x = xn
         if n == 0:
             break
     return x, its, hists, None
@@ -318,7 +318,7 @@ def simulate(scene: Scene, progress=None) -> Result:
             if ok and res.friction_passes:
                 xn, its, hists, note = _friction_passes(system, res.friction_passes, x_base, F_base, xn, F,
                                                         lambda xs: _solve_increment(system, xs, tol, res.max_iterations,
-                                                                                    free), at_rest)
+                                                                                    free))
                 its_total += its
                 hist_all.extend(hists)
                 if note:

@@ -94,7 +94,7 @@ def test_fixture_levels_parse_rings_and_friction_passes():
     from granular_cli.errors import InputError
 
     assert parse_fixture_levels("3,4,4:1,6", 0.1) == [3, 4, (4, 1), 6]
-    assert parse_fixture_levels("16,2:0", 0.0) == [16, (2, 0)]
+    assert parse_fixture_levels("16,2:0", 0.0) == [16, 2]
     for bad, mu in (("4:1", 0.0), ("4:6", 0.1), ("17", 0.1), ("4:1:2", 0.1), ("", 0.1), ("a", 0.1)):
         with pytest.raises(InputError, match="--rings"):
             parse_fixture_levels(bad, mu)

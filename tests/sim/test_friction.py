@@ -262,3 +262,27 @@ def test_friction_passes_give_the_increments_own_contacts_friction_and_converge(
         for solves in r.energy_histories:
             assert len(solves) >= 2                                 # the increment's solve and its pass(es)
             assert all(np.all(np.diff(h) <= 1e-12 * max(1.0, abs(h[0]))) for h in solves)
+
+
+def test_a_failed_friction_pass_is_dropped_and_its_lag_restored():
+    """_friction_passes: a pass whose solve fails leaves the state and the friction lag as they
+    were before it (the very arrays, not a lag rebuilt from candidate lists the pass moved), and
+    says so; a successful pass lags the friction from the increment's solution."""
+    from granular_cli.sim.friction import Friction
+    from granular_cli.sim.simulate import _friction_passes
+
+    sc = scene_from_design(make_design(), SOFT, HARD, strain=-0.02, d_strain=0.02, mu=0.1)
+    r = simulate(sc)
+    eps, x1, F1 = r.frames[-1]
+    system, x0 = build_system(sc)
+    F0 = np.eye(2)
+    system.F_bar = F1
+    system.refresh(x1)
+    friction = next(p for p in system.pieces if isinstance(p, Friction))
+    system.anchor(x0, F0, at_rest=True)
+    before = friction.lagged()
+    x, its, hists, note = _friction_passes(system, 2, x0, F0, x1, F1, lambda xs: (xs + 1.0, False, 3, np.zeros(4)))
+    assert x is x1 and its == 3 and len(hists) == 1 and "did not converge" in note
+    assert all(a is b for a, b in zip(friction.lagged(), before))
+    x, its, hists, note = _friction_passes(system, 1, x0, F0, x1, F1, lambda xs: (xs, True, 0, np.zeros(1)))
+    assert note is None and its == 0 and len(friction.lagged()[0].lam) > 0      # contacts lagged from x1

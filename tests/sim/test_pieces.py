@@ -453,13 +453,20 @@ def test_hessian_assembly_on_the_increments_growing_pattern_is_the_triplet_sum(s
     H2 = system._assemble([(True, fixed), (False, second)])
     np.testing.assert_allclose(H2.toarray(), expected(fixed, second), rtol=1e-12, atol=1e-12)
     for H in (H1, H2):
-        assert H.has_sorted_indices and np.all(np.diff(H.indices[H.indptr[0]:H.indptr[1]]) > 0)
+        assert all(np.all(np.diff(H.indices[H.indptr[j]:H.indptr[j + 1]]) > 0) for j in range(n))   # sorted rows
         assert np.all(H.diagonal()[pinned] == 1.0)
     held = {(int(i), j) for j in range(n) for i in H2.indices[H2.indptr[j]:H2.indptr[j + 1]]}    # H2's pattern
     assert {(int(r), int(c)) for r, c in zip(first[0], first[1])} <= held      # the first contacts' entries kept
     again = system._assemble([(True, fixed), (False, second)])
     assert np.array_equal(again.indices, H2.indices) and np.array_equal(again.indptr, H2.indptr)
-    system.anchor(None, None)                                       # a new increment
+    system.anchor(None, None)                                       # a new increment: from the fixed pattern
     H3 = system._assemble([(True, fixed), (False, second)])
     np.testing.assert_allclose(H3.toarray(), expected(fixed, second), rtol=1e-12, atol=1e-12)
-    assert H3.nnz <= H2.nnz
+    dense = np.zeros((n, n), dtype=bool)
+    for r, c in zip(np.concatenate([fixed[0], second[0], np.arange(n)]), np.concatenate([fixed[1], second[1], np.arange(n)])):
+        dense[r, c] = True
+    assert H3.nnz == dense.sum()                                    # exactly the fixed, the second and the diagonal
+    pinned = np.setdiff1d(np.arange(n), pinned)[:1]                  # other pinned dofs, same pattern
+    system.pinned = pinned
+    H4 = system._assemble([(True, fixed), (False, second)])
+    np.testing.assert_allclose(H4.toarray(), expected(fixed, second), rtol=1e-12, atol=1e-12)
