@@ -417,30 +417,6 @@ def csc_embed(sp_, si, ap, ai, ad, n):
 
 
 @njit(cache=True)
-def csc_union(ap, ai, bp, bi, n):
-    """The union of two CSC patterns with sorted rows: (indptr, indices)."""
-    up = np.zeros(n + 1, dtype=np.int32)
-    ui = np.empty(ai.shape[0] + bi.shape[0], dtype=np.int32)
-    k = 0
-    for j in range(n):
-        a, a_end, b, b_end = ap[j], ap[j + 1], bp[j], bp[j + 1]
-        while a < a_end or b < b_end:
-            if b >= b_end or (a < a_end and ai[a] < bi[b]):
-                ui[k] = ai[a]
-                a += 1
-            elif a >= a_end or bi[b] < ai[a]:
-                ui[k] = bi[b]
-                b += 1
-            else:
-                ui[k] = ai[a]
-                a += 1
-                b += 1
-            k += 1
-        up[j + 1] = k
-    return up, ui[:k].copy()
-
-
-@njit(cache=True)
 def _turn_slope(u, ent, wt, scale, a, b, d, eps):
     """∂D/∂δ of one turn at δ = d: Σ scale w clip((u + w d)/ε, −1, 1) over its contacts a … b."""
     f = 0.0

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import scipy.sparse as sp
 
-from .kernels import csc_embed, csc_slots, csc_union
+from .kernels import csc_embed, csc_slots, csc_union_map
 from .ldl import BlockLDL
 
 __all__ = ["NewtonState", "init", "step"]
@@ -112,7 +112,7 @@ class Factor:
             else:
                 data, fits = csc_embed(pp, pi, A.indptr, A.indices, A.data, n)
             if not fits:                                        # grow the pattern: symbolic work again
-                pp, pi = csc_union(pp, pi, A.indptr, A.indices, n)
+                pp, pi, _ = csc_union_map(pp, pi, A.indptr, A.indices, n)
                 if len(pi) == len(A.indices):                   # A's pattern holds ours: take it as it is
                     pp, pi, data = A.indptr, A.indices, A.data
                 else:
