@@ -49,7 +49,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .evaluation import Evaluation, block_triplets
-from .kernels import turn_sweeps
+from .kernels import friction_loop, friction_slip, turn_sweeps
 
 __all__ = ["Friction", "FrictionalContacts", "huber", "perp"]
 
@@ -154,7 +154,13 @@ class Friction:
         self.c, self.x0, self.s0 = lag
 
     def slip(self, x: np.ndarray, F_bar: np.ndarray) -> np.ndarray:
-        """(k,) u_k, mm."""
+        """(k,) u_k, mm (compiled: ``kernels.friction_slip``; ``reference_slip`` is numpy)."""
+        c = self.c
+        return friction_slip(np.ascontiguousarray(x, dtype=float), self.x0, c.pts, c.w, c.rot, c.v, c.t,
+                             self.space.shifts(F_bar, c.n) - self.s0)
+
+    def reference_slip(self, x: np.ndarray, F_bar: np.ndarray) -> np.ndarray:
+        """``slip`` with numpy: the reference the compiled one is tested against."""
         c = self.c
         dx = x - self.x0
         trans = np.einsum("kj,kji->ki", c.w, dx[c.pts]) - (self.space.shifts(F_bar, c.n) - self.s0)
@@ -180,11 +186,24 @@ class Friction:
         return out
 
     def evaluate(self, x: np.ndarray, F_bar: np.ndarray, order: int = 2) -> Evaluation:
+        """The compiled loop over the contacts (``kernels.friction_loop``)."""
         n_dof = 2 * len(x)
         c = self.c
         if self.x0 is None or len(c.lam) == 0:
             return Evaluation(0.0, np.zeros(n_dof), None, np.zeros((2, 2)))
-        H, dH, d2H = huber(self.slip(x, F_bar), self.eps)
+        E, grad, rows, cols, vals, f = friction_loop(
+            np.ascontiguousarray(x, dtype=float), self.x0, c.pts, c.w, c.rot, c.v, c.t,
+            self.space.shifts(F_bar, c.n) - self.s0, c.mu * c.lam, self.eps, order, n_dof)
+        hess = (rows, cols, vals) if order >= 2 and len(rows) else None
+        return Evaluation(float(E), grad, hess, self.space.virial(-f[:, None] * c.t, c.n))
+
+    def reference_evaluate(self, x: np.ndarray, F_bar: np.ndarray, order: int = 2) -> Evaluation:
+        """``evaluate`` with numpy over all contacts at once: the compiled loop's reference."""
+        n_dof = 2 * len(x)
+        c = self.c
+        if self.x0 is None or len(c.lam) == 0:
+            return Evaluation(0.0, np.zeros(n_dof), None, np.zeros((2, 2)))
+        H, dH, d2H = huber(self.reference_slip(x, F_bar), self.eps)
         scale = c.mu * c.lam
         # ∇u over 8 dofs: (x, y) of the 3 translating points, x of the 2 rotations
         dofs = np.concatenate([np.stack([2 * c.pts, 2 * c.pts + 1], axis=-1).reshape(-1, 6), 2 * c.rot], axis=1)

@@ -596,3 +596,78 @@ def pinned_slots(indptr, indices, n, pinned):
                     off[no] = s
                     no += 1
     return off[:no].copy(), diag[:nd].copy()
+
+
+@njit(cache=True)
+def friction_slip(x, x0, pts, w, rot, v, t, ds):
+    """friction.Friction.slip, one contact at a time: u_k = t_k·(Σ_j w_kj Δx_{P_kj} − Δs_k)
+    + Σ_j v_kj Δ(rφ)_{R_kj} with Δ = x − x0 and Δs_k = ds[k]."""
+    k = pts.shape[0]
+    u = np.empty(k)
+    for c in range(k):
+        ax = -ds[c, 0]
+        ay = -ds[c, 1]
+        for j in range(3):
+            p = pts[c, j]
+            ax += w[c, j] * (x[p, 0] - x0[p, 0])
+            ay += w[c, j] * (x[p, 1] - x0[p, 1])
+        uc = t[c, 0] * ax + t[c, 1] * ay
+        for j in range(2):
+            r = rot[c, j]
+            uc += v[c, j] * (x[r, 0] - x0[r, 0])
+        u[c] = uc
+    return u
+
+
+@njit(cache=True)
+def friction_loop(x, x0, pts, w, rot, v, t, ds, scale, eps, order, n_dof):
+    """friction.Friction.evaluate, one contact at a time: the work Σ scale_k H_ε(u_k) (Huber),
+    its gradient (n_dof,), the Hessian triplets of the sticking contacts (|u| ≤ ε; 8 × 8
+    dofs each: x, y of the three translating points, x of the two turns) and the friction
+    forces f_k = scale_k H_ε'(u_k)."""
+    k = pts.shape[0]
+    u = friction_slip(x, x0, pts, w, rot, v, t, ds)
+    n_stick = 0
+    if order >= 2:
+        for c in range(k):
+            if abs(u[c]) <= eps:
+                n_stick += 1
+    rows = np.empty(64 * n_stick, dtype=np.int64)
+    cols = np.empty(64 * n_stick, dtype=np.int64)
+    vals = np.empty(64 * n_stick)
+    grad = np.zeros(n_dof)
+    f = np.empty(k)
+    dofs = np.empty(8, dtype=np.int64)
+    du = np.empty(8)
+    energy = 0.0
+    m = 0
+    for c in range(k):
+        uc = u[c]
+        a = abs(uc)
+        stick = a <= eps
+        if stick:
+            H, dH = 0.5 * uc * uc / eps, uc / eps
+        else:
+            H, dH = a - 0.5 * eps, (1.0 if uc > 0.0 else -1.0)
+        energy += scale[c] * H
+        fc = scale[c] * dH
+        f[c] = fc
+        for j in range(3):
+            dofs[2 * j] = 2 * pts[c, j]
+            dofs[2 * j + 1] = 2 * pts[c, j] + 1
+            du[2 * j] = w[c, j] * t[c, 0]
+            du[2 * j + 1] = w[c, j] * t[c, 1]
+        for j in range(2):
+            dofs[6 + j] = 2 * rot[c, j]
+            du[6 + j] = v[c, j]
+        for q in range(8):
+            grad[dofs[q]] += fc * du[q]
+        if order >= 2 and stick:
+            s2 = scale[c] / eps
+            for q1 in range(8):
+                for q2 in range(8):
+                    rows[m] = dofs[q1]
+                    cols[m] = dofs[q2]
+                    vals[m] = s2 * du[q1] * du[q2]
+                    m += 1
+    return energy, grad, rows, cols, vals, f

@@ -286,3 +286,26 @@ def test_a_failed_friction_pass_is_dropped_and_its_lag_restored():
     assert all(a is b for a, b in zip(friction.lagged(), before))
     x, its, hists, note = _friction_passes(system, 1, x0, F0, x1, F1, lambda xs: (xs, True, 0, np.zeros(1)))
     assert note is None and its == 0 and len(friction.lagged()[0].lam) > 0      # contacts lagged from x1
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 10_000), scale=st.sampled_from([1e-3, 4e-3, 0.05]), order=st.sampled_from([1, 2]))
+def test_compiled_friction_loop_is_the_numpy_model(seed, scale, order):
+    """Friction.evaluate (kernels.friction_loop) against Friction.reference_evaluate (numpy):
+    work, gradient, Hessian and virial on perturbed anchored states — sticking, slipping and
+    both — to summation rounding (1e-12 relative)."""
+    system, friction, x0, F = _anchored()
+    rng = np.random.default_rng(seed)
+    x = x0 + scale * rng.standard_normal(x0.shape)
+    x[system.layout.rotation_points(), 1] = 0.0
+    np.testing.assert_allclose(friction.slip(x, F), friction.reference_slip(x, F), rtol=1e-12, atol=1e-15)
+    a, b = friction.evaluate(x, F, order), friction.reference_evaluate(x, F, order)
+    assert a.energy == pytest.approx(b.energy, rel=1e-12)
+    np.testing.assert_allclose(a.grad, b.grad, rtol=1e-12, atol=1e-12 * np.abs(b.grad).max())
+    np.testing.assert_allclose(a.dW_dF, b.dW_dF, rtol=1e-12, atol=1e-12 * max(np.abs(b.dW_dF).max(), 1e-300))
+    assert (a.hess is None) == (b.hess is None)
+    if a.hess is not None:
+        n = x0.size
+        Ha = sp.csr_matrix((a.hess[2], (a.hess[0], a.hess[1])), shape=(n, n)).toarray()
+        Hb = sp.csr_matrix((b.hess[2], (b.hess[0], b.hess[1])), shape=(n, n)).toarray()
+        np.testing.assert_allclose(Ha, Hb, rtol=1e-12, atol=1e-12 * np.abs(Hb).max())
