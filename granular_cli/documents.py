@@ -222,6 +222,7 @@ class SceneImperfection(BaseModel):
 
 
 MIN_STRAIN = -0.6     # the most compressive strain a scene may ask for (``granular scene --strain``)
+MAX_FRICTION_PASSES = 5   # SceneResolution.friction_passes (``granular scene --friction-passes``)
 
 
 class SceneLoading(BaseModel):
@@ -272,7 +273,7 @@ class SceneResolution(BaseModel):
     penalty_hard: float = Field(default=1000.0, gt=0)
     max_cutbacks: int = Field(default=4, ge=0)
     smoothing: float = Field(default=1.0, gt=0, le=100)
-    friction_passes: int = Field(default=0, ge=0, le=5)
+    friction_passes: int = Field(default=0, ge=0, le=MAX_FRICTION_PASSES)
 
 
 class ScenePart(BaseModel):

@@ -8,6 +8,7 @@ from typing import Optional
 
 import typer
 
+from ..documents import MAX_FRICTION_PASSES, MIN_STRAIN
 from ..errors import InputError, SolverError
 from ..sim.accuracy import FIXTURE_LEVELS
 from .common import check_finite, console, err_console, print_json
@@ -53,8 +54,8 @@ def accuracy(
     from ..sim.accuracy import Level, relative_rms, run_fixture_levels, run_levels
 
     check_finite("--strain", strain)
-    if not -0.6 <= strain < 0:
-        raise InputError(f"--strain = {strain:g} must be a compression in [-0.6, 0)")
+    if not MIN_STRAIN <= strain < 0:
+        raise InputError(f"--strain = {strain:g} must be a compression in [{MIN_STRAIN:g}, 0)")
     if mu is not None and not (math.isfinite(mu) and 0 <= mu <= 1):
         raise InputError(f"--mu = {mu} must be a friction coefficient in [0, 1]")
     mu = (0.1 if specimen else 0.0) if mu is None else mu
@@ -176,9 +177,10 @@ def parse_fixture_levels(text: str, mu: float) -> list:
         levels = [tuple(int(v) for v in r.split(":")) for r in text.split(",") if r.strip()]
     except ValueError:
         raise InputError(f"--rings {text!r} is not a comma-separated list of whole numbers (R or R:P)") from None
-    if not levels or not all(len(lv) in (1, 2) and 2 <= lv[0] <= 16 and (len(lv) == 1 or 0 <= lv[1] <= 5)
+    if not levels or not all(len(lv) in (1, 2) and 2 <= lv[0] <= 16 and (len(lv) == 1 or 0 <= lv[1] <= MAX_FRICTION_PASSES)
                              for lv in levels):
-        raise InputError(f"--rings {text!r}: each level must be 2 … 16 rings, with 0 … 5 friction passes after a ':'")
+        raise InputError(f"--rings {text!r}: each level must be 2 … 16 rings, with 0 … {MAX_FRICTION_PASSES} "
+                         "friction passes after a ':'")
     if mu == 0 and any(len(lv) == 2 and lv[1] for lv in levels):
         raise InputError(f"--rings {text!r}: friction passes need friction; valid: --mu > 0 or no ':P'")
     return [lv[0] if len(lv) == 1 or lv[1] == 0 else lv for lv in levels]    # "4:0" is level 4

@@ -58,7 +58,7 @@ def scene(
               granular scene specimen.json --strain -0.2 -o fixture.json
               granular scene specimen.json --radius-scatter 0.01 --seed 3 -o fixture-3.json
     """
-    from ..documents import SceneResolution, load_document
+    from ..documents import MAX_FRICTION_PASSES, MIN_STRAIN, SceneResolution, load_document
     from ..errors import InputError
     from ..files import check_writable, write_text
     from ..materials import get_material
@@ -70,7 +70,7 @@ def scene(
     check_hard_particles(hard_particles, "--hard-particles")
     m1, m2 = parse_cells(cells)
     if strain is not None:
-        check_finite("--strain", strain, valid="-0.6 ≤ ε < 0")
+        check_finite("--strain", strain, valid=f"{MIN_STRAIN:g} ≤ ε < 0")
     step = {}                         # --d-strain, or each scene builder's own default for its kind
     if d_strain is not None:
         check_finite("--d-strain", d_strain, positive=True, valid="0 < Δε ≤ 0.1")
@@ -79,8 +79,8 @@ def scene(
         step["d_strain"] = d_strain
     if rings is not None and not 2 <= rings <= 40:
         raise InputError(f"--rings = {rings} is outside 2–40")
-    if not 0 <= friction_passes <= 5:
-        raise InputError(f"--friction-passes = {friction_passes} is outside 0–5")
+    if not 0 <= friction_passes <= MAX_FRICTION_PASSES:
+        raise InputError(f"--friction-passes = {friction_passes} is outside 0–{MAX_FRICTION_PASSES}")
     doc = load_document(design_file, expect=("design", "specimen"))
     imperfections = _imperfections(doc, radius_scatter, position_scatter, seed)
     if doc.kind == "specimen":

@@ -71,7 +71,7 @@ def simulate(
     from rich.table import Table
 
     c = console()
-    passes = sc.resolution.friction_passes if "friction" in result.effects else 0
+    passes = sc.resolution.friction_passes       # > 0 only with friction (derive_effects refuses it otherwise)
     c.print(f"effects: {', '.join(result.effects)}" + (f" (friction lagged from each increment's end: "
                                                         f"{passes} pass{'es' if passes > 1 else ''})" if passes else ""))
     t = Table(title="time share per effect")
