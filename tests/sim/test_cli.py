@@ -53,6 +53,14 @@ def test_bad_input_exits_2_with_one_line(cli, tmp_path):
         neg.write_text(json.dumps(doc))
         r = cli("simulate", neg, "--json")
         assert r.returncode == 2 and r.stderr.count("\n") == 1 and field in r.stderr and r.stdout == ""
+    # friction passes edited by hand: without friction (the simulator refuses the effect), or too many
+    for passes, shown in ((1, "friction_passes"), (9, "friction_passes")):
+        doc = json.loads(good.read_text())
+        doc["resolution"]["friction_passes"] = passes
+        edited = tmp_path / "passes.json"
+        edited.write_text(json.dumps(doc))
+        r = cli("simulate", edited, "--json")
+        assert r.returncode == 2 and r.stderr.count("\n") == 1 and shown in r.stderr and r.stdout == "", r.stderr
     # strain paths edited by hand: a waypoint that does not move (a zero-strain increment, once
     # NaN positions), NaN, or beyond −0.6 (inverted elements): one line naming the path
     for path, shown in (([0.0, -0.02], "0.0"), ([-0.02, -0.02, 0.0], "-0.02"), ([float("nan")], "nan"),
