@@ -1,10 +1,10 @@
 """CalculiX reference run of the paper's unit cell (or its full specimen), written as JSON.
 
 Run:  python benchmarks/ccx_reference.py --mesh 0.6 --mu 0 [--cells 1x1] [--strain -0.2] [--threads 1] -o RESULT.json
-      python benchmarks/ccx_reference.py --specimen --mesh 2.5 --mu 0.1 --strain -0.2 [--threads 1] -o RESULT.json
+      python benchmarks/ccx_reference.py --specimen --mesh 2.5 --mu 0.1 --strain -0.2 [--threads 1] [--jitter 0.001 --seed 0] -o RESULT.json
 
 ``--specimen``: the 111-part specimen in its fixture (``run_full_specimen(make_specimen(make_design(),
-(5, 3)), mesh_mm=, strain=, mu=, mu_wall=μ)``), for ``bench_fixture.py --ccx``; the
+(5, 3)), mesh_mm=, strain=, mu=, mu_wall=μ)``; ``--jitter``: its full parts moved by a seeded rigid jitter first, ``jittered``), for ``bench_fixture.py --ccx``; the
 JSON holds strain, stress_MPa, wall_s, converged, message and hold_strain (σ_eng before it is
 carried partly by the held part centres).
 
@@ -21,6 +21,8 @@ import argparse
 import json
 import time
 
+import numpy as np
+
 from granular_cli.decks import run_unit_cell
 from granular_cli.geometry.design import make_design
 
@@ -33,13 +35,20 @@ def main() -> None:
     ap.add_argument("--strain", type=float, default=-0.2)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--specimen", action="store_true", help="the full specimen in its fixture")
+    ap.add_argument("--jitter", type=float, default=0.0, help="with --specimen: move every full part rigidly by a "
+                    "seeded normal jitter of this std, mm (the built-in scene's perturbation_mm is 1e-3)")
+    ap.add_argument("--seed", type=int, default=0, help="the jitter's seed")
     ap.add_argument("--timeout", type=float, default=3600.0, help="seconds")
     ap.add_argument("-o", "--output", required=True)
     a = ap.parse_args()
     if a.specimen:
         if a.cells != "1x1":
             ap.error("--cells is for the unit cell; the specimen is the paper's 5x3")
+        if not (np.isfinite(a.jitter) and 0.0 <= a.jitter <= 0.1):
+            ap.error(f"--jitter {a.jitter}: must be a std in mm, 0 ... 0.1")
         return _specimen(a)
+    if a.jitter:
+        ap.error("--jitter is for --specimen")
     cells = tuple(int(c) for c in a.cells.split("x"))
     t = time.perf_counter()
     r = run_unit_cell(make_design(), cells=cells, mesh_mm=a.mesh, strain=a.strain, mu=a.mu, threads=a.threads,
@@ -59,10 +68,11 @@ def _specimen(a) -> None:
     from granular_cli.fabrication import make_specimen
 
     t = time.perf_counter()
-    spec = make_specimen(make_design(), (5, 3))
+    spec = jittered(make_specimen(make_design(), (5, 3)), a.jitter, a.seed)
     r = run_full_specimen(spec, mesh_mm=a.mesh, strain=a.strain, mu=a.mu,
                           mu_wall=a.mu, threads=a.threads, timeout_s=a.timeout)
-    out = {"model": "full", "mesh_mm": a.mesh, "mu": a.mu, "wall_s": time.perf_counter() - t,
+    out = {"model": "full", "mesh_mm": a.mesh, "mu": a.mu, "jitter_mm": a.jitter, "seed": a.seed,
+           "wall_s": time.perf_counter() - t,
            "converged": r.converged, "message": r.message, "strain": r.strain.tolist(),
            "stress_MPa": r.stress_MPa.tolist(), "hold_strain": r.hold_strain,
            # the parts' deformed centroids per frd increment (kinds "L" soft, "S" hard), the cavity
@@ -72,8 +82,28 @@ def _specimen(a) -> None:
            "hard_radius_mm": spec.design.small_radius_mm}
     with open(a.output, "w") as f:
         json.dump(out, f)
-    print(f"CalculiX full specimen, {a.mesh} mm, μ = {a.mu}, to ε = {a.strain}: {out['wall_s']:.1f} s, "
+    print(f"CalculiX full specimen, {a.mesh} mm, μ = {a.mu}, jitter {a.jitter:g} mm (seed {a.seed}), "
+          f"to ε = {a.strain}: {out['wall_s']:.1f} s, "
           f"converged = {r.converged} ({r.message}) -> {a.output}")
+
+
+def jittered(spec, std_mm: float, seed: int):
+    """``spec`` with every full part (the trimmed ones keep their cut on the wall) moved
+    rigidly by a seeded normal jitter of ``std_mm`` per coordinate: the CalculiX
+    counterpart of the built-in scene's ``perturbation_mm``, so that its specimen need not
+    follow the symmetric path an exact deck can hold (tenth session: it did, 6 % RMS away
+    from the perturbed one)."""
+    if std_mm <= 0.0:
+        return spec
+    rng = np.random.default_rng(seed)
+    parts = []
+    for p in spec.parts:
+        if p.shape == "full":
+            dx, dy = rng.standard_normal(2) * std_mm
+            p = p.model_copy(update={"centre": (p.centre[0] + dx, p.centre[1] + dy),
+                                     "outline": tuple((x + dx, y + dy, b) for x, y, b in p.outline)})
+        parts.append(p)
+    return spec.model_copy(update={"parts": tuple(parts)})
 
 
 if __name__ == "__main__":
