@@ -4,7 +4,7 @@ Run:  python benchmarks/ccx_reference.py --mesh 0.6 --mu 0 [--cells 1x1] [--stra
       python benchmarks/ccx_reference.py --specimen --mesh 2.5 --mu 0.1 --strain -0.2 [--threads 1] [--jitter 0.001 --seed 0] -o RESULT.json
 
 ``--specimen``: the 111-part specimen in its fixture (``run_full_specimen(make_specimen(make_design(),
-(5, 3)), mesh_mm=, strain=, mu=, mu_wall=μ)``; ``--jitter``: its full parts moved by a seeded rigid jitter first, ``jittered``), for ``bench_fixture.py --ccx``; the
+(5, 3)), mesh_mm=, strain=, mu=, mu_wall=μ)``; ``--jitter``: its full parts moved by a seeded rigid jitter first, ``fabrication.perturbed_specimen``), for ``bench_fixture.py --ccx``; the
 JSON holds strain, stress_MPa, wall_s, converged, message and hold_strain (σ_eng before it is
 carried partly by the held part centres).
 
@@ -19,11 +19,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import time
 
-import numpy as np
-
 from granular_cli.decks import run_unit_cell
+from granular_cli.fabrication import MAX_JITTER_MM
 from granular_cli.geometry.design import make_design
 
 
@@ -44,8 +44,8 @@ def main() -> None:
     if a.specimen:
         if a.cells != "1x1":
             ap.error("--cells is for the unit cell; the specimen is the paper's 5x3")
-        if not (np.isfinite(a.jitter) and 0.0 <= a.jitter <= 0.1):
-            ap.error(f"--jitter {a.jitter}: must be a std in mm, 0 ... 0.1")
+        if not (math.isfinite(a.jitter) and 0.0 <= a.jitter <= MAX_JITTER_MM):
+            ap.error(f"--jitter {a.jitter}: valid is a standard deviation 0 … {MAX_JITTER_MM:g} mm")
         return _specimen(a)
     if a.jitter:
         ap.error("--jitter is for --specimen")
@@ -65,10 +65,10 @@ def main() -> None:
 
 def _specimen(a) -> None:
     from granular_cli.decks import run_full_specimen
-    from granular_cli.fabrication import make_specimen
+    from granular_cli.fabrication import make_specimen, perturbed_specimen
 
     t = time.perf_counter()
-    spec = jittered(make_specimen(make_design(), (5, 3)), a.jitter, a.seed)
+    spec = perturbed_specimen(make_specimen(make_design(), (5, 3)), a.jitter, a.seed)
     r = run_full_specimen(spec, mesh_mm=a.mesh, strain=a.strain, mu=a.mu,
                           mu_wall=a.mu, threads=a.threads, timeout_s=a.timeout)
     out = {"model": "full", "mesh_mm": a.mesh, "mu": a.mu, "jitter_mm": a.jitter, "seed": a.seed,
@@ -85,25 +85,6 @@ def _specimen(a) -> None:
     print(f"CalculiX full specimen, {a.mesh} mm, μ = {a.mu}, jitter {a.jitter:g} mm (seed {a.seed}), "
           f"to ε = {a.strain}: {out['wall_s']:.1f} s, "
           f"converged = {r.converged} ({r.message}) -> {a.output}")
-
-
-def jittered(spec, std_mm: float, seed: int):
-    """``spec`` with every full part (the trimmed ones keep their cut on the wall) moved
-    rigidly by a seeded normal jitter of ``std_mm`` per coordinate: the CalculiX
-    counterpart of the built-in scene's ``perturbation_mm``, so that its specimen need not
-    follow the symmetric path an exact deck can hold (tenth session: it did, 6 % RMS away
-    from the perturbed one)."""
-    if std_mm <= 0.0:
-        return spec
-    rng = np.random.default_rng(seed)
-    parts = []
-    for p in spec.parts:
-        if p.shape == "full":
-            dx, dy = rng.standard_normal(2) * std_mm
-            p = p.model_copy(update={"centre": (p.centre[0] + dx, p.centre[1] + dy),
-                                     "outline": tuple((x + dx, y + dy, b) for x, y, b in p.outline)})
-        parts.append(p)
-    return spec.model_copy(update={"parts": tuple(parts)})
 
 
 if __name__ == "__main__":

@@ -32,6 +32,10 @@ def accuracy(
                                         "R:P adds P friction passes (e.g. 4,4:1,6)."),
     mu: Optional[float] = typer.Option(None, "--mu", help="Friction, particles and walls, in both codes "
                                        "(default: 0 for the unit cell, the paper's 0.1 for the specimen)."),
+    ccx_jitter: Optional[float] = typer.Option(None, "--ccx-jitter", help="With --specimen: CalculiX's full parts "
+                                               "moved by a seeded rigid jitter of this std, mm, as the built-in "
+                                               "scene's bodies are (default: the scene's perturbation, 1e-3; 0 = "
+                                               "the exact layout, which CalculiX can hold on its symmetric path)."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Draw error against wall time (.png/.svg)."),
     force: bool = typer.Option(False, "--force", help="Overwrite the plot file."),
     db: Optional[str] = typer.Option(None, "--db", help="Materials database file."),
@@ -71,6 +75,8 @@ def accuracy(
         raise InputError(f"--ccx-mesh {ccx_mesh!r}: every size must be a positive number of mm")
     if rings is not None and not specimen:
         raise InputError(f"--rings {rings!r} is for --specimen; the unit cell's levels are sim/accuracy.py's LEVELS")
+    if ccx_jitter is not None and not specimen:
+        raise InputError(f"--ccx-jitter {ccx_jitter:g} is for --specimen; the unit cell's deck is the exact cell")
     rings = ",".join(str(r) for r in FIXTURE_LEVELS) if rings is None else rings
     ring_levels = parse_fixture_levels(rings, mu) if specimen else []
     d = load_document(design_file, expect=("design",)) if design_file else make_design()
@@ -79,9 +85,12 @@ def accuracy(
     say = err_console()
     spec = None
     if specimen:
-        from ..fabrication import make_specimen
+        from ..documents import Scene
+        from ..fabrication import make_specimen, perturbed_specimen
 
         spec = make_specimen(d, (5, 3))
+        jitter = Scene.model_fields["perturbation_mm"].default if ccx_jitter is None else ccx_jitter
+        ccx_spec = perturbed_specimen(spec, jitter, seed=Scene.model_fields["seed"].default)   # InputError if bad
     levels: list[Level] = []
     for h in sizes:
         from ..decks import find_ccx, run_full_specimen, run_unit_cell
@@ -91,7 +100,7 @@ def accuracy(
         say.print(f"CalculiX {'specimen' if specimen else 'unit cell'}, mesh {h:g} mm …")
         t = time.perf_counter()
         if specimen:
-            r = run_full_specimen(spec, mesh_mm=h, strain=strain, mu=mu, mu_wall=mu)
+            r = run_full_specimen(ccx_spec, mesh_mm=h, strain=strain, mu=mu, mu_wall=mu)
             keep = r.released                              # the specimen's own response, after the hold
             e, sig = r.strain[keep], r.stress_MPa[keep]
         else:
@@ -117,6 +126,7 @@ def accuracy(
         rows.append({**lv.to_dict(), "error": err if lv is not ref else 0.0, "reference": lv is ref,
                      "compared_over": [lo, 0.0]})
     out = {"reference": ref.name, "strain": strain, "model": "specimen" if specimen else "unit cell", "mu": mu,
+           **({"ccx_jitter_mm": jitter} if specimen else {}),
            "levels": rows,
            "error_measure": "RMS of σ_eng differences over the reference's increments in [lo, 0), lo the "
                             "most compressed strain both runs reached (≥ strain), / RMS of the reference there"}
@@ -128,6 +138,8 @@ def accuracy(
     from rich.table import Table
 
     what = "the 5×3 specimen in its fixture" if specimen else "the unit cell"
+    if specimen and sizes:
+        what += f", CalculiX's parts jittered by {jitter:g} mm"
     t = Table(title=f"Accuracy vs time, {d.pair} χ = {d.chi:g}, {what}, μ = {mu:g}, to ε = {strain:g} "
                     f"(reference: {ref.name})")
     for col in ("level", "dof", "wall time (s)", "error", "reached ε"):

@@ -169,3 +169,29 @@ def make_specimen(design: Design, cells: tuple[int, int] | None = None, *,
         parts=tuple(parts), dropped=tuple(dropped), bill_of_materials=bill_of_materials(parts),
         covered_fraction=float(covered), warnings=tuple(warnings), schema_version=1,
         tool_version=design.tool_version, kind="specimen")
+
+
+#: the largest jitter ``perturbed_specimen`` takes, mm: a printing tolerance, not a new layout
+MAX_JITTER_MM = 0.1
+
+
+def perturbed_specimen(specimen: Specimen, std_mm: float, seed: int = 0) -> Specimen:
+    """``specimen`` with every full part moved rigidly by a seeded normal jitter of ``std_mm``
+    per coordinate (trimmed parts keep their cuts on the walls) — the finite-element
+    counterpart of a scene's ``perturbation_mm``: an exact layout is symmetric, and an
+    implicit FE run can hold the symmetric path that any imperfection leaves (docs/sim.md,
+    tenth session: CalculiX's exact specimen ran 6 % RMS from its perturbed ones, which
+    agreed with each other to 0.4–0.8 %).  ``std_mm`` = 0 returns ``specimen`` itself."""
+    if not (math.isfinite(std_mm) and 0.0 <= std_mm <= MAX_JITTER_MM):
+        raise InputError(f"jitter = {std_mm!r} mm: valid is a standard deviation 0 … {MAX_JITTER_MM:g} mm")
+    if std_mm == 0.0:
+        return specimen
+    rng = np.random.default_rng(seed)
+    parts = []
+    for p in specimen.parts:
+        if p.shape == "full":
+            dx, dy = (float(v) for v in rng.standard_normal(2) * std_mm)
+            p = p.model_copy(update={"centre": (p.centre[0] + dx, p.centre[1] + dy),
+                                     "outline": tuple((x + dx, y + dy, b) for x, y, b in p.outline)})
+        parts.append(p)
+    return specimen.model_copy(update={"parts": tuple(parts)})

@@ -201,3 +201,40 @@ def test_outline_is_the_piece(cx, cy, r):
     assert polygon_area(poly) == pytest.approx(area, rel=1e-4, abs=1e-5)
     assert poly.min() >= -1e-9 and poly.max() <= 10 + 1e-9
     assert np.all(np.hypot(poly[:, 0] - cx, poly[:, 1] - cy) <= r + 1e-9)
+
+
+def test_perturbed_specimen_moves_full_parts_rigidly_and_keeps_the_cuts():
+    """A seeded jitter moves each full part's centre and outline by one vector (the outline's
+    arcs keep their bulges, so the part is the same disc), leaves the trimmed parts on their
+    walls, repeats with the seed, and scatters with about the std asked for (186 normal
+    draws: the sample std is within 25 % of σ with probability > 0.999)."""
+    from granular_cli.fabrication import perturbed_specimen
+    from granular_cli.geometry.design import make_design
+
+    spec = make_specimen(make_design(), (5, 3))
+    out = perturbed_specimen(spec, 1e-3, seed=4)
+    moves = []
+    for a, b in zip(spec.parts, out.parts):
+        d = np.subtract(b.centre, a.centre)
+        if a.shape != "full":
+            assert b == a
+            continue
+        moves.append(d)
+        for (x0, y0, b0), (x1, y1, b1) in zip(a.outline, b.outline):
+            assert (x1 - x0, y1 - y0) == pytest.approx(tuple(d), abs=1e-12) and b1 == b0
+        assert (b.radius, b.area_mm2, b.kind) == (a.radius, a.area_mm2, a.kind)
+    moves = np.array(moves)
+    assert len(moves) == sum(p.shape == "full" for p in spec.parts) > 50
+    assert 0.75e-3 < moves.std() < 1.25e-3
+    assert perturbed_specimen(spec, 1e-3, seed=4) == out and perturbed_specimen(spec, 1e-3, seed=5) != out
+    assert perturbed_specimen(spec, 0.0) is spec
+
+
+@pytest.mark.parametrize("bad", [-1e-3, float("nan"), float("inf"), 0.5])
+def test_perturbed_specimen_refuses_a_bad_jitter(bad):
+    from granular_cli.errors import InputError
+    from granular_cli.fabrication import perturbed_specimen
+    from granular_cli.geometry.design import make_design
+
+    with pytest.raises(InputError, match="jitter"):
+        perturbed_specimen(make_specimen(make_design(), (5, 3)), bad)

@@ -57,6 +57,10 @@ def test_bench_accuracy_specimen_levels(tmp_path):
                                         (("--specimen", "--mu", "0", "--rings", "4:1"), "--rings"),
                                         (("--mu", "-0.1"), "--mu"), (("--mu", "nan"), "--mu"),
                                         (("--ccx-mesh", "1.2,-0.6"), "--ccx-mesh"),
+                                        (("--specimen", "--ccx-jitter", "-1e-3"), "jitter"),
+                                        (("--specimen", "--ccx-jitter", "nan"), "jitter"),
+                                        (("--specimen", "--ccx-jitter", "0.5"), "jitter"),
+                                        (("--ccx-jitter", "1e-3"), "--ccx-jitter"),
                                         (("--strain", "0.1"), "--strain")])
 def test_bench_accuracy_bad_options(args, name):
     r = run_cli("bench", "accuracy", "--ccx-mesh", "", *args) if "--ccx-mesh" not in args else \
