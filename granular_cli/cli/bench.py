@@ -92,6 +92,7 @@ def accuracy(
         jitter = Scene.model_fields["perturbation_mm"].default if ccx_jitter is None else ccx_jitter
         ccx_spec = perturbed_specimen(spec, jitter, seed=Scene.model_fields["seed"].default)   # InputError if bad
     levels: list[Level] = []
+    failed: list[dict] = []               # CalculiX levels that produced no result
     for h in sizes:
         from ..decks import find_ccx, run_full_specimen, run_unit_cell
 
@@ -107,10 +108,16 @@ def accuracy(
             r = run_unit_cell(d, mesh_mm=h, strain=strain, mu=mu)
             e, sig = r.strain, r.stress_MPa
         if not len(e):
-            raise SolverError(f"CalculiX {h:g} mm reached no increment{' past its holding step' if specimen else ''} "
-                              f"({r.message}); try another --ccx-mesh")
+            # left out, said; the run fails only if no level is left (below)
+            failed.append({"name": f"CalculiX {h:g} mm", "message": f"reached no increment"
+                           f"{' past its holding step' if specimen else ''} ({r.message})"})
+            say.print(f"[yellow]{failed[-1]['name']} {failed[-1]['message']}: left out of the frontier[/yellow]")
+            continue
         levels.append(Level(f"CalculiX {h:g} mm", "calculix", time.perf_counter() - t, 0, e, sig,
                             converged=bool(r.converged)))
+    if failed and not levels:
+        raise SolverError("no CalculiX level finished: " + "; ".join(f"{f['name']} {f['message']}" for f in failed)
+                          + "; try other --ccx-mesh sizes")
     report = lambda lv: say.print(f"{lv.name}: {lv.wall_s:.2f} s")  # noqa: E731
     if specimen:
         levels += run_fixture_levels(spec, soft, hard, strain=strain, mu=mu, levels=ring_levels, on_level=report)
@@ -127,7 +134,7 @@ def accuracy(
                      "compared_over": [lo, 0.0]})
     out = {"reference": ref.name, "strain": strain, "model": "specimen" if specimen else "unit cell", "mu": mu,
            **({"ccx_jitter_mm": jitter} if specimen else {}),
-           "levels": rows,
+           "levels": rows, "failed_levels": failed,
            "error_measure": "RMS of σ_eng differences over the reference's increments in [lo, 0), lo the "
                             "most compressed strain both runs reached (≥ strain), / RMS of the reference there"}
     if plot is not None:
@@ -150,6 +157,8 @@ def accuracy(
                   f"{min(r['strain']):.3f}" + ("" if r["converged"] else
                                                " (stopped)" if r["engine"] == "calculix" else " (not all converged)"))
     console().print(t)
+    for f in failed:
+        console().print(f"not in the frontier: {f['name']} {f['message']}")
 
 
 def plot_frontier(rows: list[dict], path: Path, *, force: bool = False) -> None:
