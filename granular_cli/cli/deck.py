@@ -37,6 +37,11 @@ def deck(
     mesh: float = typer.Option(1.0, "--mesh", help="Mesh size in mm (paper: 0.3 mm; default coarser for speed)."),
     dialect: str = typer.Option("abaqus", "--dialect", help="abaqus (ABAQUS/Standard) or calculix (what ccx 2.20 accepts)."),
     strain: Optional[float] = typer.Option(None, "--strain", help="Final engineering strain along θ, or u_plate/H0 for --model full (default: the design's)."),
+    jitter: float = typer.Option(0.0, "--jitter", help="--model full: move every full part rigidly by a seeded "
+                                 "normal jitter of this std, mm (0 … 0.1; e.g. 0.001 as the built-in scenes do). "
+                                 "An exact layout is symmetric, and an FE run can hold a symmetric path that any "
+                                 "imperfection leaves (docs/sim.md)."),
+    seed: int = typer.Option(0, "--seed", help="Seed of --jitter."),
     force: bool = typer.Option(False, "--force", help="Overwrite an existing output file."),
     json_out: bool = typer.Option(False, "--json", help="Print a JSON summary."),
 ):
@@ -44,6 +49,7 @@ def deck(
 
     Examples:  granular deck abaqus design.json --dialect calculix --mesh 1.0 -o cell.inp
                granular deck abaqus specimen.json --model full --dialect calculix --mesh 2.5 -o full.inp
+               granular deck abaqus specimen.json --model full --jitter 0.001 --seed 1 -o full-1.inp
     """
     from ..files import check_writable, write_text
 
@@ -57,8 +63,17 @@ def deck(
     if strain is not None:
         check_finite("--strain", strain)
     ncells = parse_cells(cells)
+    check_finite("--jitter", jitter, valid="a standard deviation in mm, 0 … 0.1")
+    if jitter and m != "full":
+        raise InputError(f"--jitter {jitter:g} is for --model full; the unit cell's deck is the exact periodic cell")
+    if seed < 0:
+        raise InputError(f"--seed {seed} must be ≥ 0")
     check_writable(output, force=force)
     doc = _design_of(document, m)
+    if m == "full" and jitter:
+        from ..fabrication import perturbed_specimen
+
+        doc = perturbed_specimen(doc, jitter, seed)
     with err_console().status(f"meshing and writing the {m} {f} model ..."):
         if m == "full":
             if f == "abaqus":
@@ -81,7 +96,8 @@ def deck(
             text, stats = unit_cell_geo(doc, cells=ncells, mesh_mm=mesh, strain=strain), {}
     write_text(output, text, force=force)
     summary = {"output": str(output), "format": f, "model": m, "dialect": dialect if f == "abaqus" else None,
-               "cells": list(ncells) if m == "unit-cell" else None, "mesh_mm": mesh, **stats}
+               "cells": list(ncells) if m == "unit-cell" else None, "mesh_mm": mesh,
+               **({"jitter_mm": jitter, "seed": seed} if m == "full" else {}), **stats}
     if json_out:
         return print_json(summary)
     details = ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in stats.items())

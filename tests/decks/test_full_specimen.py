@@ -306,6 +306,45 @@ def test_cli_deck_full_abaqus_and_gmsh(files):
     assert geo.read_text().count("Plane Surface(") == 115
 
 
+def test_cli_deck_full_jitter_moves_the_parts_and_keeps_the_model(files):
+    """--jitter: the same model (parts, contact and wall pairs) on a perturbed layout — other
+    node coordinates over the same extent; refused outside 0 … 0.1 mm, for the unit cell, and
+    with a negative seed, in one line and without writing the file."""
+    exact, shaken = files / "exact.inp", files / "shaken.inp"
+    base = ("deck", "abaqus", files / "specimen.json", "--model", "full", "--mesh", MESH, "--json")
+    a = run(*base, "-o", exact)
+    b = run(*base, "--jitter", "0.001", "--seed", "2", "-o", shaken)
+    assert a.returncode == 0 and b.returncode == 0, a.stderr + b.stderr
+    sa, sb = json.loads(a.stdout), json.loads(b.stdout)
+    assert sb["jitter_mm"] == 0.001 and sb["seed"] == 2 and sa["jitter_mm"] == 0.0
+    for k in ("parts", "contact_pairs", "wall_pairs"):
+        assert sa[k] == sb[k]
+
+    def nodes(path):                           # every *NODE block's coordinates
+        out, inside = [], False
+        for line in path.read_text().splitlines():
+            if line.startswith("*"):
+                inside = line.upper().startswith("*NODE") and not line.upper().startswith("*NODE ")
+                continue
+            if inside and line.strip():
+                out.append([float(v) for v in line.split(",")[1:3]])
+        return np.array(out)
+
+    na, nb = nodes(exact), nodes(shaken)
+    # the exact layout puts a node at every tangent contact point, the perturbed one has no
+    # tangent contacts: other meshes, over the same extent to about the jitter
+    assert len(na) > 1000 and len(nb) > 1000 and (len(na) != len(nb) or not np.array_equal(na, nb))
+    assert np.abs(na.min(axis=0) - nb.min(axis=0)).max() < 0.01 and np.abs(na.max(axis=0) - nb.max(axis=0)).max() < 0.01
+    for bad, what in ((("--jitter", "0.5"), "jitter"), (("--jitter", "nan"), "--jitter"),
+                      (("--jitter", "-0.001"), "jitter"), (("--seed", "-1"), "--seed")):
+        out = files / "bad.inp"
+        r = run(*base[:-1], *bad, "-o", out)
+        assert r.returncode == 2 and what in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+        assert not out.exists()
+    r = run("deck", "abaqus", files / "specimen.json", "--jitter", "0.001", "-o", files / "cell.inp")
+    assert r.returncode == 2 and "--model full" in r.stderr and not (files / "cell.inp").exists()
+
+
 def test_cli_full_needs_a_specimen(files):
     out = files / "x.inp"
     r = run("deck", "abaqus", files / "design.json", "--model", "full", "-o", out)
