@@ -38,7 +38,7 @@ def deck(
     dialect: str = typer.Option("abaqus", "--dialect", help="abaqus (ABAQUS/Standard) or calculix (what ccx 2.20 accepts)."),
     strain: Optional[float] = typer.Option(None, "--strain", help="Final engineering strain along θ, or u_plate/H0 for --model full (default: the design's)."),
     jitter: float = typer.Option(0.0, "--jitter", help="--model full: move every full part rigidly by a seeded "
-                                 "normal jitter of this std, mm (0 … 0.1; e.g. 0.001 as the built-in scenes do). "
+                                 "normal jitter of this std, mm (0 … 0.01; e.g. 0.001 as the built-in scenes do). "
                                  "An exact layout is symmetric, and an FE run can hold a symmetric path that any "
                                  "imperfection leaves (docs/sim.md)."),
     seed: int = typer.Option(0, "--seed", help="Seed of --jitter."),
@@ -63,7 +63,7 @@ def deck(
     if strain is not None:
         check_finite("--strain", strain)
     ncells = parse_cells(cells)
-    check_finite("--jitter", jitter, valid="a standard deviation in mm, 0 … 0.1")
+    check_finite("--jitter", jitter, valid="a standard deviation in mm, 0 … 0.01")
     if jitter and m != "full":
         raise InputError(f"--jitter {jitter:g} is for --model full; the unit cell's deck is the exact periodic cell")
     if seed < 0:

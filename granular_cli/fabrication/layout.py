@@ -171,8 +171,10 @@ def make_specimen(design: Design, cells: tuple[int, int] | None = None, *,
         tool_version=design.tool_version, kind="specimen")
 
 
-#: the largest jitter ``perturbed_specimen`` takes, mm: a printing tolerance, not a new layout
-MAX_JITTER_MM = 0.1
+#: the largest jitter ``perturbed_specimen`` takes, mm: it breaks symmetry, it is not a new layout —
+#: the decks treat pairs within ``decks.specimen_layout.TOUCH_MM`` (0.05 mm) of tangency as
+#: touching (a node at the contact point), which a jitter of 0.01 mm keeps (gap change std 0.014)
+MAX_JITTER_MM = 0.01
 
 
 def perturbed_specimen(specimen: Specimen, std_mm: float, seed: int = 0) -> Specimen:

@@ -156,6 +156,32 @@ def test_initial_contact_points_are_nodes_of_both_parts(specimen):
             assert np.min(np.linalg.norm(xy - point, axis=1)) < 1e-6
 
 
+@pytest.mark.parametrize("jitter", [1e-3, 1e-2])
+def test_a_perturbed_layout_keeps_a_node_at_every_contact(specimen, jitter):
+    """``perturbed_specimen`` leaves no pair tangent (gaps of ± a few jitters); each part still
+    gets a node where its own circle faces every neighbour it (nearly) touches, so the two
+    polygons start the jitter apart, not two sagittas (up to 0.1 mm at 2.5 mm) — before the
+    tenth session's TOUCH_MM none of the 198 contacts got one."""
+    from granular_cli.decks.specimen_layout import TOUCH_MM
+    from granular_cli.fabrication import MAX_JITTER_MM, perturbed_specimen
+
+    assert jitter <= MAX_JITTER_MM
+    layout = specimen_layout(perturbed_specimen(specimen, jitter, seed=3), strain=STRAIN)
+    near = [c for c in layout.contacts if abs(c.initial_gap) <= TOUCH_MM]
+    assert len(near) == 198 and not any(abs(c.initial_gap) < 1e-9 for c in near)
+    assert max(abs(c.initial_gap) for c in near) < 5 * jitter
+    meshes = {}
+    for c in near[::7]:                        # a sample: meshing every part takes a while
+        a, b = layout.bodies[c.slave], layout.bodies[c.master]
+        d = np.subtract(b.centre, a.centre)
+        u = d / np.linalg.norm(d)
+        for body, point in ((a, np.asarray(a.centre) + u * a.radius), (b, np.asarray(b.centre) - u * b.radius)):
+            if body.index not in meshes:
+                meshes[body.index] = part_mesh(body.part, MESH, layout.contact_angles(body.index))
+            xy = meshes[body.index].nodes + body.centre
+            assert np.min(np.linalg.norm(xy - point, axis=1)) < 1e-6
+
+
 def test_contact_pairs_only_between_neighbours(deck, specimen):
     parts = specimen.parts
     n = len(parts)
@@ -331,8 +357,7 @@ def test_cli_deck_full_jitter_moves_the_parts_and_keeps_the_model(files):
         return np.array(out)
 
     na, nb = nodes(exact), nodes(shaken)
-    # the exact layout puts a node at every tangent contact point, the perturbed one has no
-    # tangent contacts: other meshes, over the same extent to about the jitter
+    # other meshes (every part's contact nodes move with it), over the same extent
     assert len(na) > 1000 and len(nb) > 1000 and (len(na) != len(nb) or not np.array_equal(na, nb))
     assert np.abs(na.min(axis=0) - nb.min(axis=0)).max() < 0.01 and np.abs(na.max(axis=0) - nb.max(axis=0)).max() < 0.01
     for bad, what in ((("--jitter", "0.5"), "jitter"), (("--jitter", "nan"), "--jitter"),
