@@ -37,8 +37,7 @@ def scene(
                                            "coordinate, mm (0 ≤ s ≤ a quarter of the smallest radius)."),
     friction_passes: int = typer.Option(0, "--friction-passes", help="With friction: re-solve each increment N "
                                         "times (0–5) with its friction lagged from its own end, not its start "
-                                        "(one step of implicit friction's fixed point, 1.2–1.5× the time for one pass; on the specimen "
-                                        "closer to CalculiX's exact layout, not to its perturbed one; docs/sim.md)."),
+                                        "(closer to CalculiX on the specimen, 1.2–1.5× the time for one pass; docs/sim.md)."),
     seed: int = typer.Option(0, "--seed", help="Seed of the symmetry-breaking jitter and of the imperfections."),
     hard_particles: str = typer.Option("auto", "--hard-particles", help="auto: hard discs rigid when E_hard/E0_soft "
                                        "≥ 100, else meshed and elastic; deformable: always meshed (to check the rigid "
