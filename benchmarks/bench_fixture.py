@@ -2,7 +2,7 @@
 
 Run:  python benchmarks/bench_fixture.py [--strain -0.2] [--rings 4] [--d-strain 0.02] [--mu 0.1] [--seed 0]
       [--max-iterations 200] [--force-tol 1e-6] [--penalty 100] [--penalty-hard 1000] [--smoothing 1]
-      [--perturbation 0] [--hard-particles deformable] [--friction-passes 1] [--json out.json] [--ccx ccx.json ...]
+      [--perturbation 0] [--hard-particles deformable] [--friction-passes 1] [--walls] [--json out.json] [--ccx ccx.json ...]
 
 The specimen is ``make_specimen(make_design(), (5, 3))`` (66 hard discs, 27 soft full discs,
 12 halves, 6 segments), the scene ``scene_from_specimen`` with its defaults unless told
@@ -57,6 +57,9 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0, help="the jitter's seed")
     ap.add_argument("--hard-particles", choices=("auto", "deformable"), default="auto",
                     help="deformable: mesh the hard discs (effect deformable-hard) instead of rigid VeroWhite")
+    ap.add_argument("--walls", action="store_true", help="also print, per increment, the normal force on each "
+                    "wall (N/mm of thickness) and how many boundary nodes and hard discs touch it (keeps a frame "
+                    "per increment)")
     ap.add_argument("--json", default=None, help="also write the result's to_dict() here")
     ap.add_argument("--ccx", action="append", default=[], help="a CalculiX result (ccx_reference.py --specimen "
                     "-o R.json): print the RMS difference of σ_eng and the wall-time ratio; repeat it to compare "
@@ -75,6 +78,8 @@ def main() -> None:
                                                               if v is not None}))
     if a.perturbation is not None:
         scene = scene.model_copy(update={"perturbation_mm": a.perturbation})
+    if a.walls:
+        scene = scene.model_copy(update={"snapshot_every": 1})
     t = time.perf_counter()
     r = simulate(scene)
     wall = time.perf_counter() - t
@@ -89,6 +94,8 @@ def main() -> None:
         print(f"{r.strain[k]:7.3f} {r.stress_MPa[k]:10.4f} {r.order_parameter[k]:6.2f} {r.paired_fraction[k]:6.2f} "
               f"{r.min_hard_gap_mm[k]:10.4f} {s:7.2f} {int(r.iterations[k]):4d} {'yes' if r.converged[k] else 'NO'}")
     print(f"first hard–hard touch: {r.first_touch_strain()}; transformed ({r.criterion}): {r.transformed}")
+    if a.walls:
+        _wall_forces(scene, r)
     if a.strain <= -0.2 + 1e-9:
         print(f"goal < {GOAL_S:g} s to ε = −0.2: {'met' if wall < GOAL_S else 'NOT met'} ({wall:.1f} s)")
     else:
@@ -100,6 +107,23 @@ def main() -> None:
             json.dump(out, f, indent=1)
     for ref in refs:
         _against_ccx(ref, r, wall)
+
+
+def _wall_forces(scene, r) -> None:
+    """Per kept frame: each wall's normal force (the contact law on ``Walls.gaps``) and its
+    touching points — the tenth session's check that the floppy start carries no load at all."""
+    from granular_cli.sim.contact_laws import smooth_penalty
+    from granular_cli.sim.simulate import build_system
+    from granular_cli.sim.walls import WALLS, Walls
+
+    system, _ = build_system(scene)
+    walls = next(p for p in system.pieces if isinstance(p, Walls))
+    names = [w[0] for w in WALLS]
+    print(f"{'ε':>7} " + " ".join(f"{n + ' N/mm':>12} {'touch':>5}" for n in names))
+    for eps, x, F in r.frames[1:]:
+        _, de, _ = smooth_penalty(walls.gaps(x, F).ravel(), np.tile(walls.k, 4), walls.width)
+        f = -de.reshape(4, -1)
+        print(f"{eps:7.3f} " + " ".join(f"{f[w].sum():12.4f} {int((f[w] > 0).sum()):5d}" for w in range(4)))
 
 
 def _loading_branch(strain, stress):
