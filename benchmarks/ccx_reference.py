@@ -46,6 +46,8 @@ def main() -> None:
             ap.error("--cells is for the unit cell; the specimen is the paper's 5x3")
         if not (math.isfinite(a.jitter) and 0.0 <= a.jitter <= MAX_JITTER_MM):
             ap.error(f"--jitter {a.jitter}: valid is a standard deviation 0 … {MAX_JITTER_MM:g} mm")
+        if a.seed < 0:
+            ap.error(f"--seed {a.seed}: valid is an integer ≥ 0")
         return _specimen(a)
     if a.jitter:
         ap.error("--jitter is for --specimen")

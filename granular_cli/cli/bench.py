@@ -33,9 +33,9 @@ def accuracy(
     mu: Optional[float] = typer.Option(None, "--mu", help="Friction, particles and walls, in both codes "
                                        "(default: 0 for the unit cell, the paper's 0.1 for the specimen)."),
     ccx_jitter: Optional[float] = typer.Option(None, "--ccx-jitter", help="With --specimen: CalculiX's full parts "
-                                               "moved by a seeded rigid jitter of this std, mm, as the built-in "
-                                               "scene's bodies are (default: the scene's perturbation, 1e-3; 0 = "
-                                               "the exact layout, which CalculiX can hold on its symmetric path)."),
+                                               "moved by a seeded rigid jitter of this std, mm — the size of the built-in "
+                                               "scene's perturbation, not its draws (default 1e-3; 0 = the exact "
+                                               "layout)."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Draw error against wall time (.png/.svg)."),
     force: bool = typer.Option(False, "--force", help="Overwrite the plot file."),
     db: Optional[str] = typer.Option(None, "--db", help="Materials database file."),
@@ -77,6 +77,11 @@ def accuracy(
         raise InputError(f"--rings {rings!r} is for --specimen; the unit cell's levels are sim/accuracy.py's LEVELS")
     if ccx_jitter is not None and not specimen:
         raise InputError(f"--ccx-jitter {ccx_jitter:g} is for --specimen; the unit cell's deck is the exact cell")
+    if ccx_jitter is not None:
+        from ..fabrication import MAX_JITTER_MM
+
+        if not (math.isfinite(ccx_jitter) and 0.0 <= ccx_jitter <= MAX_JITTER_MM):
+            raise InputError(f"--ccx-jitter = {ccx_jitter} mm: valid is a standard deviation 0 … {MAX_JITTER_MM:g} mm")
     rings = ",".join(str(r) for r in FIXTURE_LEVELS) if rings is None else rings
     ring_levels = parse_fixture_levels(rings, mu) if specimen else []
     d = load_document(design_file, expect=("design",)) if design_file else make_design()
@@ -133,7 +138,7 @@ def accuracy(
         rows.append({**lv.to_dict(), "error": err if lv is not ref else 0.0, "reference": lv is ref,
                      "compared_over": [lo, 0.0]})
     out = {"reference": ref.name, "strain": strain, "model": "specimen" if specimen else "unit cell", "mu": mu,
-           **({"ccx_jitter_mm": jitter} if specimen else {}),
+           **({"ccx_jitter_mm": jitter} if specimen and sizes else {}),
            "levels": rows, "failed_levels": failed,
            "error_measure": "RMS of σ_eng differences over the reference's increments in [lo, 0), lo the "
                             "most compressed strain both runs reached (≥ strain), / RMS of the reference there"}
@@ -146,7 +151,7 @@ def accuracy(
 
     what = "the 5×3 specimen in its fixture" if specimen else "the unit cell"
     if specimen and sizes:
-        what += f", CalculiX's parts jittered by {jitter:g} mm"
+        what += f", CalculiX's parts jittered by {jitter:g} mm" if jitter else ", CalculiX's exact layout"
     t = Table(title=f"Accuracy vs time, {d.pair} χ = {d.chi:g}, {what}, μ = {mu:g}, to ε = {strain:g} "
                     f"(reference: {ref.name})")
     for col in ("level", "dof", "wall time (s)", "error", "reached ε"):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Optional
 
@@ -38,7 +39,7 @@ def deck(
     dialect: str = typer.Option("abaqus", "--dialect", help="abaqus (ABAQUS/Standard) or calculix (what ccx 2.20 accepts)."),
     strain: Optional[float] = typer.Option(None, "--strain", help="Final engineering strain along θ, or u_plate/H0 for --model full (default: the design's)."),
     jitter: float = typer.Option(0.0, "--jitter", help="--model full: move every full part rigidly by a seeded "
-                                 "normal jitter of this std, mm (0 … 0.01; e.g. 0.001 as the built-in scenes do). "
+                                 "normal jitter of this std, mm (0 … 0.005; e.g. 0.001 as the built-in scenes do). "
                                  "An exact layout is symmetric, and an FE run can hold a symmetric path that any "
                                  "imperfection leaves (docs/sim.md)."),
     seed: int = typer.Option(0, "--seed", help="Seed of --jitter."),
@@ -63,7 +64,10 @@ def deck(
     if strain is not None:
         check_finite("--strain", strain)
     ncells = parse_cells(cells)
-    check_finite("--jitter", jitter, valid="a standard deviation in mm, 0 … 0.01")
+    from ..fabrication import MAX_JITTER_MM
+
+    if not (math.isfinite(jitter) and 0.0 <= jitter <= MAX_JITTER_MM):
+        raise InputError(f"--jitter = {jitter} mm: valid is a standard deviation 0 … {MAX_JITTER_MM:g} mm")
     if jitter and m != "full":
         raise InputError(f"--jitter {jitter:g} is for --model full; the unit cell's deck is the exact periodic cell")
     if seed < 0:
@@ -97,7 +101,7 @@ def deck(
     write_text(output, text, force=force)
     summary = {"output": str(output), "format": f, "model": m, "dialect": dialect if f == "abaqus" else None,
                "cells": list(ncells) if m == "unit-cell" else None, "mesh_mm": mesh,
-               **({"jitter_mm": jitter, "seed": seed} if m == "full" else {}), **stats}
+               **({"jitter_mm": jitter, "seed": seed if jitter else None} if m == "full" else {}), **stats}
     if json_out:
         return print_json(summary)
     details = ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in stats.items())

@@ -73,6 +73,7 @@ def specimen_about(specimen, mesh_mm: float) -> list[str]:
         f"{len(specimen.parts)} parts",
         f"materials: soft {specimen.soft_material}, hard {specimen.hard_material}, walls acrylic (prescribed); "
         f"model: full specimen in its fixture, mesh {mesh_mm:g} mm (paper: 0.3 mm)",
+        *(f"note: {w}" for w in specimen.warnings),
     ]
 
 

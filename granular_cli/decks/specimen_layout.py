@@ -32,7 +32,7 @@ _PATH_SAMPLES = 61
 #: a pair whose initial gap (or overlap) is within this (mm) touches at the start: the meshes
 #: put a node at its contact point.  The exact layouts are tangent to ~1e-12 mm, and the paper's
 #: specimen has no other gap below 0.5 mm; a perturbed layout (``fabrication.perturbed_specimen``,
-#: ≤ 0.01 mm per coordinate) moves a tangent pair's gap by up to ~0.05 mm — below 1e-6 none of
+#: ≤ 0.005 mm per coordinate) moves a tangent pair's gap with std ≤ 0.007 mm — below 1e-6 none of
 #: its 198 contacts got a node and its polygons started up to two sagittas apart (tenth session).
 #: A node at a near contact that is not one costs nothing.
 TOUCH_MM = 0.05

@@ -173,19 +173,25 @@ def make_specimen(design: Design, cells: tuple[int, int] | None = None, *,
 
 #: the largest jitter ``perturbed_specimen`` takes, mm: it breaks symmetry, it is not a new layout —
 #: the decks treat pairs within ``decks.specimen_layout.TOUCH_MM`` (0.05 mm) of tangency as
-#: touching (a node at the contact point), which a jitter of 0.01 mm keeps (gap change std 0.014)
-MAX_JITTER_MM = 0.01
+#: touching (a node at the contact point); a tangent pair's gap then changes with std ≈ 0.007 mm,
+#: 7 std inside it (at 0.01 mm about 4 % of the draws lost a contact node: a review's 300 draws)
+MAX_JITTER_MM = 0.005
 
 
 def perturbed_specimen(specimen: Specimen, std_mm: float, seed: int = 0) -> Specimen:
     """``specimen`` with every full part moved rigidly by a seeded normal jitter of ``std_mm``
-    per coordinate (trimmed parts keep their cuts on the walls) — the finite-element
-    counterpart of a scene's ``perturbation_mm``: an exact layout is symmetric, and an
-    implicit FE run can hold the symmetric path that any imperfection leaves (docs/sim.md,
-    tenth session: CalculiX's exact specimen ran 6 % RMS from its perturbed ones, which
-    agreed with each other to 0.4–0.8 %).  ``std_mm`` = 0 returns ``specimen`` itself."""
+    per coordinate — the finite-element counterpart of a scene's ``perturbation_mm``: an exact
+    layout is symmetric, and an implicit FE run could hold a symmetric path that any
+    imperfection leaves (docs/sim.md, tenth session: on the paper's specimen CalculiX's exact
+    layout lies 1.1–1.6 % RMS from two perturbed ones, 1.7 % apart — it does not).  Trimmed
+    parts keep their cuts on the walls; a full part tangent to a wall (or to another part)
+    starts up to a few jitters into it, as the built-in scene's bodies do.  The result's
+    ``warnings`` say how it was perturbed (the decks' headers repeat them).  ``std_mm`` = 0
+    returns ``specimen`` itself."""
     if not (math.isfinite(std_mm) and 0.0 <= std_mm <= MAX_JITTER_MM):
         raise InputError(f"jitter = {std_mm!r} mm: valid is a standard deviation 0 … {MAX_JITTER_MM:g} mm")
+    if seed < 0:
+        raise InputError(f"jitter seed = {seed}: valid is an integer ≥ 0")
     if std_mm == 0.0:
         return specimen
     rng = np.random.default_rng(seed)
@@ -196,4 +202,5 @@ def perturbed_specimen(specimen: Specimen, std_mm: float, seed: int = 0) -> Spec
             p = p.model_copy(update={"centre": (p.centre[0] + dx, p.centre[1] + dy),
                                      "outline": tuple((x + dx, y + dy, b) for x, y, b in p.outline)})
         parts.append(p)
-    return specimen.model_copy(update={"parts": tuple(parts)})
+    note = f"perturbed layout: every full part moved by a seeded normal jitter of {std_mm:g} mm (seed {seed})"
+    return specimen.model_copy(update={"parts": tuple(parts), "warnings": (*specimen.warnings, note)})

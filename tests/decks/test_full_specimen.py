@@ -156,7 +156,7 @@ def test_initial_contact_points_are_nodes_of_both_parts(specimen):
             assert np.min(np.linalg.norm(xy - point, axis=1)) < 1e-6
 
 
-@pytest.mark.parametrize("jitter", [1e-3, 1e-2])
+@pytest.mark.parametrize("jitter", [1e-3, 5e-3])
 def test_a_perturbed_layout_keeps_a_node_at_every_contact(specimen, jitter):
     """``perturbed_specimen`` leaves no pair tangent (gaps of ± a few jitters); each part still
     gets a node where its own circle faces every neighbour it (nearly) touches, so the two
@@ -166,6 +166,9 @@ def test_a_perturbed_layout_keeps_a_node_at_every_contact(specimen, jitter):
     from granular_cli.fabrication import MAX_JITTER_MM, perturbed_specimen
 
     assert jitter <= MAX_JITTER_MM
+    for seed in range(12):                     # at the largest jitter the margin is 7 std of a gap
+        lay = specimen_layout(perturbed_specimen(specimen, MAX_JITTER_MM, seed=seed), strain=STRAIN)
+        assert sum(abs(c.initial_gap) <= TOUCH_MM for c in lay.contacts) == 198, seed
     layout = specimen_layout(perturbed_specimen(specimen, jitter, seed=3), strain=STRAIN)
     near = [c for c in layout.contacts if abs(c.initial_gap) <= TOUCH_MM]
     assert len(near) == 198 and not any(abs(c.initial_gap) < 1e-9 for c in near)
@@ -334,7 +337,8 @@ def test_cli_deck_full_abaqus_and_gmsh(files):
 
 def test_cli_deck_full_jitter_moves_the_parts_and_keeps_the_model(files):
     """--jitter: the same model (parts, contact and wall pairs) on a perturbed layout — other
-    node coordinates over the same extent; refused outside 0 … 0.1 mm, for the unit cell, and
+    node coordinates over the same extent, the jitter in the header; refused outside 0 … 0.005 mm,
+    for the unit cell, and
     with a negative seed, in one line and without writing the file."""
     exact, shaken = files / "exact.inp", files / "shaken.inp"
     base = ("deck", "abaqus", files / "specimen.json", "--model", "full", "--mesh", MESH, "--json")
@@ -342,7 +346,8 @@ def test_cli_deck_full_jitter_moves_the_parts_and_keeps_the_model(files):
     b = run(*base, "--jitter", "0.001", "--seed", "2", "-o", shaken)
     assert a.returncode == 0 and b.returncode == 0, a.stderr + b.stderr
     sa, sb = json.loads(a.stdout), json.loads(b.stdout)
-    assert sb["jitter_mm"] == 0.001 and sb["seed"] == 2 and sa["jitter_mm"] == 0.0
+    assert sb["jitter_mm"] == 0.001 and sb["seed"] == 2 and sa["jitter_mm"] == 0.0 and sa["seed"] is None
+    assert "jitter of 0.001 mm (seed 2)" in shaken.read_text() and "jitter" not in exact.read_text()
     for k in ("parts", "contact_pairs", "wall_pairs"):
         assert sa[k] == sb[k]
 

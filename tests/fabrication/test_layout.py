@@ -228,13 +228,14 @@ def test_perturbed_specimen_moves_full_parts_rigidly_and_keeps_the_cuts():
     assert 0.75e-3 < moves.std() < 1.25e-3
     assert perturbed_specimen(spec, 1e-3, seed=4) == out and perturbed_specimen(spec, 1e-3, seed=5) != out
     assert perturbed_specimen(spec, 0.0) is spec
+    assert out.warnings[-1].endswith("jitter of 0.001 mm (seed 4)") and not spec.warnings
 
 
-@pytest.mark.parametrize("bad", [-1e-3, float("nan"), float("inf"), 0.5])
-def test_perturbed_specimen_refuses_a_bad_jitter(bad):
+@pytest.mark.parametrize("bad, seed", [(-1e-3, 0), (float("nan"), 0), (float("inf"), 0), (0.01, 0), (1e-3, -1)])
+def test_perturbed_specimen_refuses_a_bad_jitter(bad, seed):
     from granular_cli.errors import InputError
     from granular_cli.fabrication import perturbed_specimen
     from granular_cli.geometry.design import make_design
 
     with pytest.raises(InputError, match="jitter"):
-        perturbed_specimen(make_specimen(make_design(), (5, 3)), bad)
+        perturbed_specimen(make_specimen(make_design(), (5, 3)), bad, seed)
