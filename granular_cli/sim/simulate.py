@@ -39,6 +39,8 @@ __all__ = ["Result", "build_system", "simulate"]
 
 _EXTEND = 4          # a solve still falling may run to 4 × max_iterations (_still_falling)
 _PROGRESS = 1e-5     # … while its last max_iterations/4 iterations gave ≥ 1e-5 of its energy drop
+#: a fixture increment with |σ_eng| below this fraction of G0 carried no load (``_no_load_note``)
+NO_LOAD_FRACTION = 1e-3
 
 
 @dataclass(frozen=True)
@@ -363,6 +365,10 @@ def simulate(scene: Scene, progress=None) -> Result:
         if progress is not None:
             progress((k + 1) / len(schedule), f"ε = {eps:.3f}, {its_total} iterations"
                      + ("" if done_ok else ", not converged"))
+    if scene.geometry == "fixture":
+        note = _no_load_note(out["strain"], out["stress"], soft_shear_modulus(scene.soft_material))
+        if note:
+            warnings.append(note)
     if frames[-1][0] != out["strain"][-1]:
         frames.append((out["strain"][-1], x.copy(), F_prev.copy()))
     return Result(
@@ -376,6 +382,22 @@ def simulate(scene: Scene, progress=None) -> Result:
         target_partners=goal[3] if goal is not None else None,
         partner_fraction=np.array(out["partners"]) if goal is not None and goal[3] else None,
     )
+
+
+def _no_load_note(strain, stress, G0: float) -> str | None:
+    """One warning naming the increments at which a fixture scene's specimen carried no load
+    (|σ_eng| < ``NO_LOAD_FRACTION``·G0), or None.  The paper's specimen does so to ε ≈ −0.04 at
+    every built-in mesh, a mechanism of the discretised packing at no load, where CalculiX's
+    carries load from the start — most of the difference between the two (docs/sim.md, tenth
+    session), so a user reading σ_eng there is told."""
+    e, s = np.asarray(strain, float), np.asarray(stress, float)
+    idle = (e < 0.0) & (np.abs(s) < NO_LOAD_FRACTION * G0)
+    if not idle.any():
+        return None
+    return (f"the specimen carried no load (|σ_eng| < {NO_LOAD_FRACTION * G0:.1e} MPa) at {int(idle.sum())} of "
+            f"{len(e)} increments, ε = {e[idle].max():.3f} … {e[idle].min():.3f}: its packing rearranges there as a "
+            "mechanism at no load; on the paper's specimen CalculiX's carries load from the start, and this "
+            "is most of the difference between the two (docs/sim.md, tenth session)")
 
 
 def _matcher(scene: Scene, layout: Layout, space, goal):

@@ -390,6 +390,10 @@ def test_paper_specimen_to_modest_strain_converges(specimen, mu):
         for e in hist:
             assert np.all(np.diff(e) <= 1e-12 * max(1.0, abs(e[0])))
     assert r.order_parameter[0] == 0.0                                  # P8': no hard partners at the start
+    # σ_eng ≈ 0 here (the floppy start): the run says so, naming the strains
+    idle = np.abs(r.stress_MPa) < 1e-3 * SOFT.G0_MPa
+    notes = [w for w in r.warnings if "carried no load" in w]
+    assert idle.any() and len(notes) == 1 and f"at {int(idle.sum())} of {len(r.strain)} increments" in notes[0]
 
 
 @pytest.mark.slow
