@@ -110,9 +110,8 @@ def main() -> None:
 
 
 def _wall_forces(scene, r) -> None:
-    """Per kept frame: each wall's normal force (the contact law on ``Walls.gaps``) and its
-    touching points — the tenth session's check that the floppy start carries no load at all."""
-    from granular_cli.sim.contact_laws import smooth_penalty
+    """Per kept frame: each wall's normal force (``Walls.normal_forces``) and its touching
+    points — the tenth session's check that the floppy start carries no load at all."""
     from granular_cli.sim.simulate import build_system
     from granular_cli.sim.walls import WALLS, Walls
 
@@ -121,8 +120,7 @@ def _wall_forces(scene, r) -> None:
     names = [w[0] for w in WALLS]
     print(f"{'ε':>7} " + " ".join(f"{n + ' N/mm':>12} {'touch':>5}" for n in names))
     for eps, x, F in r.frames[1:]:
-        _, de, _ = smooth_penalty(walls.gaps(x, F).ravel(), np.tile(walls.k, 4), walls.width)
-        f = -de.reshape(4, -1)
+        f = walls.normal_forces(x, F)
         print(f"{eps:7.3f} " + " ".join(f"{f[w].sum():12.4f} {int((f[w] > 0).sum()):5d}" for w in range(4)))
 
 

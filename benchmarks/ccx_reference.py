@@ -19,11 +19,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import time
 
 from granular_cli.decks import run_unit_cell
-from granular_cli.fabrication import MAX_JITTER_MM
+from granular_cli.errors import InputError
+from granular_cli.fabrication import check_jitter
 from granular_cli.geometry.design import make_design
 
 
@@ -44,8 +44,10 @@ def main() -> None:
     if a.specimen:
         if a.cells != "1x1":
             ap.error("--cells is for the unit cell; the specimen is the paper's 5x3")
-        if not (math.isfinite(a.jitter) and 0.0 <= a.jitter <= MAX_JITTER_MM):
-            ap.error(f"--jitter {a.jitter}: valid is a standard deviation 0 … {MAX_JITTER_MM:g} mm")
+        try:
+            check_jitter(a.jitter, "--jitter")
+        except InputError as exc:
+            ap.error(str(exc))
         if a.seed < 0:
             ap.error(f"--seed {a.seed}: valid is an integer ≥ 0")
         return _specimen(a)

@@ -78,10 +78,9 @@ def accuracy(
     if ccx_jitter is not None and not specimen:
         raise InputError(f"--ccx-jitter {ccx_jitter:g} is for --specimen; the unit cell's deck is the exact cell")
     if ccx_jitter is not None:
-        from ..fabrication import MAX_JITTER_MM
+        from ..fabrication import check_jitter
 
-        if not (math.isfinite(ccx_jitter) and 0.0 <= ccx_jitter <= MAX_JITTER_MM):
-            raise InputError(f"--ccx-jitter = {ccx_jitter} mm: valid is a standard deviation 0 … {MAX_JITTER_MM:g} mm")
+        check_jitter(ccx_jitter, "--ccx-jitter")
     rings = ",".join(str(r) for r in FIXTURE_LEVELS) if rings is None else rings
     ring_levels = parse_fixture_levels(rings, mu) if specimen else []
     d = load_document(design_file, expect=("design",)) if design_file else make_design()

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Optional
 
@@ -64,10 +63,9 @@ def deck(
     if strain is not None:
         check_finite("--strain", strain)
     ncells = parse_cells(cells)
-    from ..fabrication import MAX_JITTER_MM
+    from ..fabrication import check_jitter
 
-    if not (math.isfinite(jitter) and 0.0 <= jitter <= MAX_JITTER_MM):
-        raise InputError(f"--jitter = {jitter} mm: valid is a standard deviation 0 … {MAX_JITTER_MM:g} mm")
+    check_jitter(jitter, "--jitter")
     if jitter and m != "full":
         raise InputError(f"--jitter {jitter:g} is for --model full; the unit cell's deck is the exact periodic cell")
     if seed < 0:

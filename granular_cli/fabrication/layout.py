@@ -178,6 +178,14 @@ def make_specimen(design: Design, cells: tuple[int, int] | None = None, *,
 MAX_JITTER_MM = 0.005
 
 
+def check_jitter(std_mm: float, name: str = "jitter") -> float:
+    """``std_mm`` if it is a jitter ``perturbed_specimen`` takes (finite, 0 … ``MAX_JITTER_MM``),
+    else InputError naming ``name`` (an option's, for the commands) and the valid range."""
+    if not (math.isfinite(std_mm) and 0.0 <= std_mm <= MAX_JITTER_MM):
+        raise InputError(f"{name} = {std_mm!r} mm: valid is a standard deviation 0 … {MAX_JITTER_MM:g} mm")
+    return std_mm
+
+
 def perturbed_specimen(specimen: Specimen, std_mm: float, seed: int = 0) -> Specimen:
     """``specimen`` with every full part moved rigidly by a seeded normal jitter of ``std_mm``
     per coordinate — the finite-element counterpart of a scene's ``perturbation_mm``: an exact
@@ -188,8 +196,7 @@ def perturbed_specimen(specimen: Specimen, std_mm: float, seed: int = 0) -> Spec
     starts up to a few jitters into it, as the built-in scene's bodies do.  The result's
     ``warnings`` say how it was perturbed (the decks' headers repeat them).  ``std_mm`` = 0
     returns ``specimen`` itself."""
-    if not (math.isfinite(std_mm) and 0.0 <= std_mm <= MAX_JITTER_MM):
-        raise InputError(f"jitter = {std_mm!r} mm: valid is a standard deviation 0 … {MAX_JITTER_MM:g} mm")
+    check_jitter(std_mm)
     if seed < 0:
         raise InputError(f"jitter seed = {seed}: valid is an integer ≥ 0")
     if std_mm == 0.0:

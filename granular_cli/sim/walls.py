@@ -56,24 +56,28 @@ class Walls:
         W, top = self.space.width, self.space.plate(F_bar)
         return np.stack([p[:, 0], W - p[:, 0], p[:, 1], top - p[:, 1]]) - self.reach[None, :]
 
+    def normal_forces(self, x: np.ndarray, F_bar: np.ndarray) -> np.ndarray:
+        """(4, k) normal force (N/mm of thickness, ≥ 0) of every boundary node and hard disc on
+        each wall (``WALLS`` order): −e'(gap) of the contact law."""
+        _, de, _ = smooth_penalty(self.gaps(x, F_bar).ravel(), np.tile(self.k, 4), self.width)
+        return -de.reshape(4, -1)
+
     def plate_force(self, x: np.ndarray, F_bar: np.ndarray) -> float:
         """f_plate (N/mm of thickness): the force the specimen pushes the plate up with (≥ 0)."""
-        _, de, _ = smooth_penalty(self.gaps(x, F_bar)[3], self.k, self.width)
-        return float(-de.sum())
+        return float(self.normal_forces(x, F_bar)[3].sum())
 
     def frictional_contacts(self, x: np.ndarray, F_bar: np.ndarray) -> FrictionalContacts:
         """Slip along the wall, t = perp(ν) (ν its inward normal): t·Δp for a soft node,
         t·Δc − Δ(rφ) for a hard disc (its rim point on the wall turns with it)."""
-        _, de, _ = smooth_penalty(self.gaps(x, F_bar).ravel(), np.tile(self.k, 4), self.width)
-        de = de.reshape(4, -1)
+        lam = self.normal_forces(x, F_bar)
         sets = []
         for w, (_, axis, sign) in enumerate(WALLS):
-            act = de[w] < 0.0
+            act = lam[w] > 0.0
             nu = np.zeros(2)
             nu[axis] = sign
             t = np.broadcast_to(np.array([-nu[1], nu[0]]), (int(act.sum()), 2))
             rot = self.rot[act]
-            sets.append(FrictionalContacts.build(-de[w, act], t, [(self.points[act], 1.0)],
+            sets.append(FrictionalContacts.build(lam[w, act], t, [(self.points[act], 1.0)],
                                                  [(rot, -1.0)],          # a soft node's −1 slot is empty
                                                  np.zeros((int(act.sum()), 2), dtype=np.int64)))
         return FrictionalContacts.concat(sets)
