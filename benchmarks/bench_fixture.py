@@ -2,7 +2,7 @@
 
 Run:  python benchmarks/bench_fixture.py [--strain -0.2] [--rings 4] [--d-strain 0.02] [--mu 0.1] [--seed 0]
       [--max-iterations 200] [--force-tol 1e-6] [--penalty 100] [--penalty-hard 1000] [--smoothing 1]
-      [--perturbation 0] [--hard-particles deformable] [--friction-passes 1] [--walls] [--json out.json] [--ccx ccx.json ...]
+      [--perturbation 0] [--hard-particles deformable] [--friction-passes 1] [--contact-samples 2] [--walls] [--json out.json] [--ccx ccx.json ...]
 
 The specimen is ``make_specimen(make_design(), (5, 3))`` (66 hard discs, 27 soft full discs,
 12 halves, 6 segments), the scene ``scene_from_specimen`` with its defaults unless told
@@ -53,6 +53,8 @@ def main() -> None:
     ap.add_argument("--mu", type=float, default=0.0, help="particle and wall friction")
     ap.add_argument("--friction-passes", type=int, default=None, help="re-solves of each increment with its "
                     "friction lagged from its own end (SceneResolution.friction_passes; default the scene's, 0)")
+    ap.add_argument("--contact-samples", type=int, default=None, help="arc points per soft boundary segment "
+                    "against the rigid hard discs (SceneResolution.contact_samples; default the scene's, 0)")
     ap.add_argument("--perturbation", type=float, default=None, help="seeded jitter, mm (default: the scene's 1e-3)")
     ap.add_argument("--seed", type=int, default=0, help="the jitter's seed")
     ap.add_argument("--hard-particles", choices=("auto", "deformable"), default="auto",
@@ -74,7 +76,8 @@ def main() -> None:
                                                                                  ("penalty", a.penalty),
                                                                                  ("penalty_hard", a.penalty_hard),
                                                                                  ("smoothing", a.smoothing),
-                                                                                 ("friction_passes", a.friction_passes))
+                                                                                 ("friction_passes", a.friction_passes),
+                                                                                 ("contact_samples", a.contact_samples))
                                                               if v is not None}))
     if a.perturbation is not None:
         scene = scene.model_copy(update={"perturbation_mm": a.perturbation})

@@ -223,6 +223,7 @@ class SceneImperfection(BaseModel):
 
 MIN_STRAIN = -0.6     # the most compressive strain a scene may ask for (``granular scene --strain``)
 MAX_FRICTION_PASSES = 5   # SceneResolution.friction_passes (``granular scene --friction-passes``)
+MAX_CONTACT_SAMPLES = 4   # SceneResolution.contact_samples (``granular scene --contact-samples``)
 
 
 class SceneLoading(BaseModel):
@@ -262,7 +263,10 @@ class SceneResolution(BaseModel):
     ``friction_passes``: how many times a converged increment is solved again with its
     friction lagged from its own end (normal forces, tangents and contacts at the solution,
     slip still from the increment's start) — 0 lags them from the start only, so a contact
-    that closes within the increment has no friction in it (sim/friction.py)."""
+    that closes within the increment has no friction in it (sim/friction.py);
+    ``contact_samples``: points per soft boundary segment, on the arc through its two nodes,
+    that also press on the rigid hard discs — 0 lets a hard disc sink between two nodes
+    (sim/hard_contact.py)."""
 
     model_config = ConfigDict(frozen=True, extra="forbid")
 
@@ -274,6 +278,7 @@ class SceneResolution(BaseModel):
     max_cutbacks: int = Field(default=4, ge=0)
     smoothing: float = Field(default=1.0, gt=0, le=100)
     friction_passes: int = Field(default=0, ge=0, le=MAX_FRICTION_PASSES)
+    contact_samples: int = Field(default=0, ge=0, le=MAX_CONTACT_SAMPLES)
 
 
 class ScenePart(BaseModel):

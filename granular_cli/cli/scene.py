@@ -38,6 +38,9 @@ def scene(
     friction_passes: int = typer.Option(0, "--friction-passes", help="With friction: re-solve each increment N "
                                         "times (0–5) with its friction lagged from its own end, not its start "
                                         "(closer to CalculiX on the specimen, 1.2–1.5× the time for one pass; docs/sim.md)."),
+    contact_samples: int = typer.Option(0, "--contact-samples", help="Points per soft boundary segment, on the arc "
+                                        "through its nodes, that also press on rigid hard discs (0–4; 0: the nodes "
+                                        "only, and a hard disc can sink between two; docs/sim.md)."),
     seed: int = typer.Option(0, "--seed", help="Seed of the symmetry-breaking jitter and of the imperfections."),
     hard_particles: str = typer.Option("auto", "--hard-particles", help="auto: hard discs rigid when E_hard/E0_soft "
                                        "≥ 100, else meshed and elastic; deformable: always meshed (to check the rigid "
@@ -58,7 +61,7 @@ def scene(
               granular scene specimen.json --strain -0.2 -o fixture.json
               granular scene specimen.json --radius-scatter 0.01 --seed 3 -o fixture-3.json
     """
-    from ..documents import MAX_FRICTION_PASSES, MIN_STRAIN, SceneResolution, load_document
+    from ..documents import MAX_CONTACT_SAMPLES, MAX_FRICTION_PASSES, MIN_STRAIN, SceneResolution, load_document
     from ..errors import InputError
     from ..files import check_writable, write_text
     from ..materials import get_material
@@ -81,6 +84,8 @@ def scene(
         raise InputError(f"--rings = {rings} is outside 2–40")
     if not 0 <= friction_passes <= MAX_FRICTION_PASSES:
         raise InputError(f"--friction-passes = {friction_passes} is outside 0–{MAX_FRICTION_PASSES}")
+    if not 0 <= contact_samples <= MAX_CONTACT_SAMPLES:
+        raise InputError(f"--contact-samples = {contact_samples} is outside 0–{MAX_CONTACT_SAMPLES}")
     doc = load_document(design_file, expect=("design", "specimen"))
     imperfections = _imperfections(doc, radius_scatter, position_scatter, seed)
     if doc.kind == "specimen":
@@ -88,7 +93,7 @@ def scene(
             raise InputError(f"--cells = {cells} applies to unit cells; a specimen scene has the specimen's own "
                              f"{doc.cells[0]}x{doc.cells[1]} periods (valid: leave --cells out)")
         res = SceneResolution(rings=rings or FIXTURE_RINGS, max_iterations=FIXTURE_MAX_ITERATIONS,
-                              friction_passes=friction_passes)
+                              friction_passes=friction_passes, contact_samples=contact_samples)
         sc = scene_from_specimen(doc, get_material(doc.soft_material), get_material(doc.hard_material),
                                  strain=strain, unload=unload, **step, mu=mu,
                                  mu_wall=mu if mu_wall is None else mu_wall, resolution=res,
@@ -104,7 +109,8 @@ def scene(
     rings = rings or 8
     sc = scene_from_design(design, get_material(design.soft_material), get_material(design.hard_material),
                            cells=(m1, m2), strain=strain, unload=unload, **step, mu=mu,
-                           resolution=SceneResolution(rings=rings, friction_passes=friction_passes),
+                           resolution=SceneResolution(rings=rings, friction_passes=friction_passes,
+                                                      contact_samples=contact_samples),
                            imperfections=imperfections, seed=seed,
                            hard_particles=hard_particles)
     derive_effects(sc)

@@ -72,8 +72,11 @@ def simulate(
 
     c = console()
     passes = sc.resolution.friction_passes       # > 0 only with friction (derive_effects refuses it otherwise)
-    c.print(f"effects: {', '.join(result.effects)}" + (f" (friction lagged from each increment's end: "
-                                                        f"{passes} pass{'es' if passes > 1 else ''})" if passes else ""))
+    samples = sc.resolution.contact_samples
+    notes = ([f"friction lagged from each increment's end: {passes} pass{'es' if passes > 1 else ''}"] if passes else [])
+    if samples and "rigid-hard" in result.effects:
+        notes.append(f"contact: {samples} arc sample{'s' if samples > 1 else ''} per soft boundary segment")
+    c.print(f"effects: {', '.join(result.effects)}" + (f" ({'; '.join(notes)})" if notes else ""))
     t = Table(title="time share per effect")
     t.add_column("effect")
     t.add_column("share", justify="right")

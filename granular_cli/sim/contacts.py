@@ -49,6 +49,6 @@ def contact_pieces(scene, layout: Layout, space, R: float):
     k_bodies = node_stiffness(scene, layout, res.penalty, res.penalty_hard) if layout.hard_bodies else k_node
     contact = [NodeSegmentContact(layout, space, k_bodies, margin, depth=0.25 * R, width=w_soft)]
     if layout.n_hard:
-        contact[:0] = [NodeCircleContact(layout, space, k_node, margin, w_soft),
+        contact[:0] = [NodeCircleContact(layout, space, k_node, margin, w_soft, samples=res.contact_samples),
                        HardHardContact(layout, space, res.penalty_hard * G0, margin, w_hard)]
     return contact, k_bodies

@@ -1,5 +1,14 @@
 """Contacts with rigid hard discs: soft boundary node – hard circle, hard – hard.
 
+Between two boundary nodes a hard circle would sink into the soft polygon by
+r − √(r² − h²/4) (0.13 mm at 4 rings), and the polygon's chords lie inside the disc
+by its sagitta (0.05 mm): a soft–hard contact that starts on a node is a hill-top the
+hard disc rolls off, and a column of a dozen of them gives the packing millimetres of
+travel at no load.  So the soft boundary also presses through ``samples`` points per
+segment on the arc through its two nodes (``arc_samples``): each linear in the two
+nodes and exactly on the disc's circle while the disc moves rigidly, sharing the
+nodes' stiffness so the contact's stiffness per length is unchanged.
+
 Gap of a point p and a circle (c, r) seen through the image shift s:
 g = |p − c − s| − r.  With u the unit normal and d = |p − c − s|:
 ∂g/∂p = u, ∂²g/∂p² = (I − u⊗u)/d, and ∂g/∂c = ∂g/∂s = −u.  The Hessian is exact:
@@ -13,11 +22,11 @@ import numpy as np
 from .contact_laws import smooth_penalty
 from .evaluation import Evaluation
 from .friction import FrictionalContacts, perp
-from .kernels import pair_loop
+from .kernels import pair_loop, sample_pair_loop
 from .layout import Layout
 from .space import PeriodicCell
 
-__all__ = ["NodeCircleContact", "HardHardContact", "pair_terms"]
+__all__ = ["NodeCircleContact", "HardHardContact", "pair_terms", "arc_samples"]
 
 
 def pair_terms(x: np.ndarray, p: np.ndarray, q: np.ndarray, shift: np.ndarray, reach: np.ndarray,
@@ -35,19 +44,89 @@ def pair_terms(x: np.ndarray, p: np.ndarray, q: np.ndarray, shift: np.ndarray, r
     return E, grad, hess, dEds, g
 
 
+_J = np.array([[0.0, -1.0], [1.0, 0.0]])      # a quarter turn counter-clockwise
+
+
+def arc_samples(ring: np.ndarray, samples: int, rel_tol: float = 1e-6):
+    """Sample points of a closed boundary ring (nb, 2) (reference, counter-clockwise):
+    ``samples`` per segment at even steps of angle on the arc through its two nodes when the
+    segment and its neighbours lie on one circle (a disc's rim), at even steps along the
+    chord otherwise (a trimmed piece's cut and the segments next to its corners).
+    Returns (segment start (k,), end (k,), Ma (k, 2, 2), Mb (k, 2, 2), chord weight of the
+    end (k,)) with sample = Ma·A + Mb·B for the segment's nodes A, B in any configuration —
+    exactly the arc point while the ring moves rigidly."""
+    nb = len(ring)
+    seg = np.arange(nb)
+    A, B = ring, ring[(seg + 1) % nb]
+    P, N = ring[(seg - 1) % nb], ring[(seg + 2) % nb]
+    O, rho = _circumcircle(P, A, B)
+    on = np.isfinite(rho) & (np.abs(np.linalg.norm(N - O, axis=1) - rho) <= rel_tol * np.where(np.isfinite(rho), rho, 1.0))
+    t = np.arange(1, samples + 1) / (samples + 1)
+    e = B - A
+    l2 = np.einsum("ki,ki->k", e, e)
+    thA = np.arctan2(A[:, 1] - O[:, 1], A[:, 0] - O[:, 0])
+    dth = (np.arctan2(B[:, 1] - O[:, 1], B[:, 0] - O[:, 0]) - thA + np.pi) % (2 * np.pi) - np.pi
+    ang = thA[:, None] + t[None, :] * dth[:, None]
+    arc = O[:, None, :] + rho[:, None, None] * np.stack([np.cos(ang), np.sin(ang)], axis=-1)
+    chord = A[:, None, :] + t[None, :, None] * e[:, None, :]
+    S = np.where(on[:, None, None], arc, chord)                        # (nb, samples, 2)
+    d = S - A[:, None, :]
+    alpha = np.einsum("kti,ki->kt", d, e) / l2[:, None]
+    beta = np.einsum("kti,ki->kt", d, e @ _J.T) / l2[:, None]
+    I2 = np.eye(2)
+    Ma = (1 - alpha)[..., None, None] * I2 - beta[..., None, None] * _J
+    Mb = alpha[..., None, None] * I2 + beta[..., None, None] * _J
+    a, b = np.repeat(seg, samples), np.repeat((seg + 1) % nb, samples)
+    return a, b, Ma.reshape(-1, 2, 2), Mb.reshape(-1, 2, 2), alpha.ravel()
+
+
+def _circumcircle(P, A, B):
+    """Centres (k, 2) and radii (k,) of the circles through P, A, B (inf for collinear points)."""
+    ax, ay = A[:, 0] - P[:, 0], A[:, 1] - P[:, 1]
+    bx, by = B[:, 0] - P[:, 0], B[:, 1] - P[:, 1]
+    den = 2.0 * (ax * by - ay * bx)
+    scale = np.maximum(ax * ax + ay * ay, bx * bx + by * by)
+    ok = np.abs(den) > 1e-9 * scale
+    den = np.where(ok, den, 1.0)
+    a2, b2 = ax * ax + ay * ay, bx * bx + by * by
+    ux, uy = (by * a2 - ay * b2) / den, (ax * b2 - bx * a2) / den
+    O = P + np.stack([ux, uy], axis=1)
+    return O, np.where(ok, np.hypot(ux, uy), np.inf)
+
+
 class NodeCircleContact:
-    """Soft boundary nodes against rigid hard discs (effect ``contact``)."""
+    """Soft boundary nodes, and ``samples`` arc points per boundary segment, against rigid
+    hard discs (effect ``contact``).  The stiffness ``k_node`` of a node is shared evenly by
+    it and the samples of the segment after it."""
 
     name = "contact"
 
-    def __init__(self, layout: Layout, space: PeriodicCell, k_node: np.ndarray, margin: float, width: float):
-        self.layout, self.space, self.k_node, self.margin, self.width = layout, space, k_node, margin, width
+    def __init__(self, layout: Layout, space: PeriodicCell, k_node: np.ndarray, margin: float, width: float,
+                 samples: int = 0):
+        self.layout, self.space, self.margin, self.width = layout, space, margin, width
+        self.k_node = np.asarray(k_node, dtype=float) / (samples + 1)
         self.p = self.q = np.zeros(0, dtype=int)
         self.n = np.zeros((0, 2), dtype=int)
         self.reach = self.k = np.zeros(0)
+        # per soft body: its samples' segment nodes (global) and maps, from its reference ring
+        self.samples = samples if layout.n_soft and layout.n_hard else 0
+        self.sa = self.sb = self.sq = np.zeros(0, dtype=np.int64)
+        self.sMa = self.sMb = np.zeros((0, 2, 2))
+        self.sn = np.zeros((0, 2), dtype=int)
+        self.sreach = self.sk = self.salpha = np.zeros(0)
+        if self.samples:
+            bn = layout.boundary_nodes()
+            ref = layout.reference_points()
+            per = [arc_samples(ref[bn[b]], self.samples) for b in range(layout.n_soft)]
+            self._body_a = np.array([bn[b][s[0]] for b, s in enumerate(per)])
+            self._body_b = np.array([bn[b][s[1]] for b, s in enumerate(per)])
+            self._body_Ma = np.array([s[2] for s in per])
+            self._body_Mb = np.array([s[3] for s in per])
+            self._body_alpha = np.array([s[4] for s in per])
+            self._body_k = np.repeat(self.k_node, self.samples, axis=-1)
 
     def refresh(self, x: np.ndarray, F_bar: np.ndarray) -> None:
-        """Candidate (node, hard disc, image) triples near contact, once per increment."""
+        """Candidate (node or sample, hard disc, image) triples near contact, once per increment."""
         L = self.layout
         if L.n_hard == 0 or L.n_soft == 0:
             return
@@ -60,28 +139,76 @@ class NodeCircleContact:
         self.q = np.repeat(L.hard_points()[h], nb)
         self.n = np.repeat(n, nb, axis=0)
         self.reach = np.repeat(L.hard_radii[h], nb)
-        self.k = np.tile(self.k_node, len(i))
+        self.k = self.k_node[i].ravel() if np.ndim(self.k_node) == 2 else np.tile(self.k_node, len(i))
         # keep the nodes that can reach the disc within this increment
         s = self.space.shifts(F_bar, self.n)
         g = np.linalg.norm(x[self.p] - x[self.q] - s, axis=1) - self.reach
         keep = g < self.margin
         self.p, self.q, self.n, self.reach, self.k = self.p[keep], self.q[keep], self.n[keep], self.reach[keep], self.k[keep]
+        if not self.samples:
+            return
+        m = self._body_a.shape[1]
+        self.sa, self.sb = self._body_a[i].ravel(), self._body_b[i].ravel()
+        self.sMa, self.sMb = self._body_Ma[i].reshape(-1, 2, 2), self._body_Mb[i].reshape(-1, 2, 2)
+        self.salpha = self._body_alpha[i].ravel()
+        self.sq = np.repeat(L.hard_points()[h], m)
+        self.sn = np.repeat(n, m, axis=0)
+        self.sreach = np.repeat(L.hard_radii[h], m)
+        self.sk = self._body_k[i].ravel() if np.ndim(self._body_k) == 2 else np.tile(self._body_k, len(i))
+        g = np.linalg.norm(self.sample_points(x) - x[self.sq] - self.space.shifts(F_bar, self.sn), axis=1) - self.sreach
+        keep = g < self.margin
+        for name in ("sa", "sb", "sMa", "sMb", "salpha", "sq", "sn", "sreach", "sk"):
+            setattr(self, name, getattr(self, name)[keep])
+
+    def sample_points(self, x: np.ndarray) -> np.ndarray:
+        """(k, 2) the current positions of the candidate samples."""
+        return np.einsum("kij,kj->ki", self.sMa, x[self.sa]) + np.einsum("kij,kj->ki", self.sMb, x[self.sb])
 
     def evaluate(self, x: np.ndarray, F_bar: np.ndarray, order: int = 2) -> Evaluation:
         s = self.space.shifts(F_bar, self.n)
         E, grad, hess, dEds, _ = pair_terms(x, self.p, self.q, s, self.reach, self.k, self.width, 2 * len(x), order)
-        return Evaluation(E, grad, hess, self.space.virial(dEds, self.n))
+        virial = self.space.virial(dEds, self.n)
+        if len(self.sa):
+            xs = np.ascontiguousarray(x, dtype=float)
+            Es, gs, rs, cs, vs, dEds_s, _ = sample_pair_loop(xs, self.sa, self.sb, self.sMa, self.sMb, self.sq,
+                                                             np.ascontiguousarray(self.space.shifts(F_bar, self.sn), dtype=float),
+                                                             self.sreach, self.sk, float(self.width), 2 * len(x), order)
+            E, grad = E + Es, grad + gs
+            if order >= 2 and len(vs):
+                hess = (rs, cs, vs) if hess is None else tuple(np.concatenate(pair) for pair in zip(hess, (rs, cs, vs)))
+            virial = virial + self.space.virial(dEds_s, self.sn)
+        return Evaluation(E, grad, hess, virial)
 
     def frictional_contacts(self, x: np.ndarray, F_bar: np.ndarray) -> FrictionalContacts:
         """Node p on disc q, u from c to p: slip of the node over the disc's material point
         under it, t·(Δp − Δc − Δs) − (d/r) Δ(rφ), t = perp(u), d = |p − c − s| (the lever is
         the node's own distance, so a rigid rotation of both does not slip even while the
-        node is pressed in)."""
+        node is pressed in).  A sample slips as the chord point under it, (1 − α)Δa + αΔb
+        for Δp, with that point's lever (chord − c)·u, so rigid motions still slip nothing; the
+        arc's bulge (≤ the sagitta h²/8R) is left out of its slip when the soft disc turns alone."""
         lam, u, d, act = _normal_forces(x, self.p, self.q, self.space.shifts(F_bar, self.n), self.reach, self.k,
                                         self.width)
-        rot = self.layout.rotation_points()[self.q[act] - self.layout.n_soft_nodes]
-        return FrictionalContacts.build(lam, perp(u), [(self.p[act], 1.0), (self.q[act], -1.0)],
-                                        [(rot, -d / self.reach[act])], self.n[act])
+        pts_p, pts_b, w_p, w_b, qq = self.p[act], np.full(int(act.sum()), -1), np.ones(int(act.sum())), \
+            np.zeros(int(act.sum())), self.q[act]
+        nn = self.n[act]
+        if len(self.sa):
+            shift = self.space.shifts(F_bar, self.sn)
+            ls, us, _, acts = _normal_forces_at(self.sample_points(x), x, self.sq, shift, self.sreach, self.sk,
+                                                self.width)
+            al = self.salpha[acts][:, None]
+            chord = (1.0 - al) * x[self.sa[acts]] + al * x[self.sb[acts]]
+            ds = np.einsum("ki,ki->k", chord - x[self.sq[acts]] - shift[acts], us)   # the chord point's lever
+            lam, u, d = np.concatenate([lam, ls]), np.vstack([u, us]), np.concatenate([d, ds])
+            pts_p, pts_b = np.concatenate([pts_p, self.sa[acts]]), np.concatenate([pts_b, self.sb[acts]])
+            w_p = np.concatenate([w_p, 1.0 - self.salpha[acts]])
+            w_b = np.concatenate([w_b, self.salpha[acts]])
+            qq, nn = np.concatenate([qq, self.sq[acts]]), np.vstack([nn, self.sn[acts]])
+            reach = np.concatenate([self.reach[act], self.sreach[acts]])
+        else:
+            reach = self.reach[act]
+        rot = self.layout.rotation_points()[qq - self.layout.n_soft_nodes]
+        return FrictionalContacts.build(lam, perp(u), [(pts_p, w_p), (pts_b, w_b), (qq, -1.0)],
+                                        [(rot, -d / reach)], nn)
 
 
 class HardHardContact:
@@ -125,7 +252,12 @@ class HardHardContact:
 
 def _normal_forces(x, p, q, shift, reach, k, width):
     """(λ (m,) N/mm, unit normals u (m, 2) from q to p, distances (m,), mask of the m pairs pressing)."""
-    d = x[p] - x[q] - shift
+    return _normal_forces_at(x[p], x, q, shift, reach, k, width)
+
+
+def _normal_forces_at(xp, x, q, shift, reach, k, width):
+    """``_normal_forces`` for points at xp (m, 2)."""
+    d = xp - x[q] - shift
     dist = np.linalg.norm(d, axis=1)
     _, de, _ = smooth_penalty(dist - reach, k, width)
     act = de < 0.0

@@ -230,6 +230,78 @@ def pair_loop(x, p, q, shift, reach, k, width, n_dof, order):
 
 
 @njit(cache=True)
+def sample_pair_loop(x, a, b, Ma, Mb, q, shift, reach, k, width, n_dof, order):
+    """``pair_loop`` for sample points that are linear in two nodes: P = Ma·x[a] + Mb·x[b]
+    (Ma, Mb (m, 2, 2)) against circle centres x[q] seen through the image shifts, gap
+    |P − x[q] − s| − reach.  By the chain rule ∂g/∂x[a] = Maᵀu, and the Hessian of a pair is
+    Tᵀ K T on (a, b, q) with T = [Ma, Mb, −I] and K the point pair's 2×2 block (36 triplets
+    per pressing pair).  Returns energy, gradient, triplets, ∂E/∂s (m, 2), gaps (m,)."""
+    m = a.shape[0]
+    grad = np.zeros(n_dof)
+    dEds = np.zeros((m, 2))
+    gaps = np.empty(m)
+    P = np.empty((m, 2))
+    n_act = 0
+    for c in range(m):
+        for i in range(2):
+            P[c, i] = (Ma[c, i, 0] * x[a[c], 0] + Ma[c, i, 1] * x[a[c], 1]
+                       + Mb[c, i, 0] * x[b[c], 0] + Mb[c, i, 1] * x[b[c], 1])
+        dx = P[c, 0] - x[q[c], 0] - shift[c, 0]
+        dy = P[c, 1] - x[q[c], 1] - shift[c, 1]
+        gaps[c] = np.sqrt(dx * dx + dy * dy) - reach[c]
+        if gaps[c] < 0.0:
+            n_act += 1
+    nt = 36 * n_act if order >= 2 else 0
+    rows = np.empty(nt, dtype=np.int64)
+    cols = np.empty(nt, dtype=np.int64)
+    vals = np.empty(nt)
+    energy = 0.0
+    t = 0
+    dofs = np.empty(6, dtype=np.int64)
+    T = np.zeros((2, 6))
+    K = np.empty((2, 2))
+    KT = np.empty((2, 6))
+    for c in range(m):
+        g = gaps[c]
+        if g >= 0.0:
+            continue
+        dx = P[c, 0] - x[q[c], 0] - shift[c, 0]
+        dy = P[c, 1] - x[q[c], 1] - shift[c, 1]
+        dist = max(np.sqrt(dx * dx + dy * dy), 1e-300)
+        ux, uy = dx / dist, dy / dist
+        e, de, d2e = _smooth_penalty(g, k[c], width)
+        energy += e
+        fx, fy = de * ux, de * uy
+        for j in range(2):
+            grad[2 * a[c] + j] += Ma[c, 0, j] * fx + Ma[c, 1, j] * fy
+            grad[2 * b[c] + j] += Mb[c, 0, j] * fx + Mb[c, 1, j] * fy
+        grad[2 * q[c]] -= fx
+        grad[2 * q[c] + 1] -= fy
+        dEds[c, 0], dEds[c, 1] = -fx, -fy
+        if order < 2:
+            continue
+        uu = ((ux * ux, ux * uy), (uy * ux, uy * uy))
+        for i in range(2):
+            for j in range(2):
+                K[i, j] = d2e * uu[i][j] + (de / dist) * ((1.0 if i == j else 0.0) - uu[i][j])
+                T[i, j] = Ma[c, i, j]
+                T[i, 2 + j] = Mb[c, i, j]
+                T[i, 4 + j] = -1.0 if i == j else 0.0
+        for i in range(2):
+            for j in range(6):
+                KT[i, j] = K[i, 0] * T[0, j] + K[i, 1] * T[1, j]
+        dofs[0], dofs[1], dofs[2], dofs[3] = 2 * a[c], 2 * a[c] + 1, 2 * b[c], 2 * b[c] + 1
+        dofs[4], dofs[5] = 2 * q[c], 2 * q[c] + 1
+        for r in range(6):
+            for s in range(6):
+                rows[t] = dofs[r]
+                cols[t] = dofs[s]
+                vals[t] = T[0, r] * KT[0, s] + T[1, r] * KT[1, s]
+                t += 1
+    return energy, grad, rows, cols, vals, dEds, gaps
+
+
+@njit(cache=True)
 def nearest_boundary_point(x, rows_p, shift, bn, rows_j):
     """soft_contact.NodeSegmentContact._active, one row at a time: for node p (seen through
     the image shift) against the boundary polygon bn[j]: inside (crossing number of the

@@ -198,3 +198,17 @@ def test_friction_passes_option_needs_friction_and_a_small_count(cli, tmp_path):
     assert json.loads(s.read_text())["resolution"]["friction_passes"] == 1
     r = cli("simulate", s)
     assert r.returncode == 0 and "1 pass" in r.stdout, r.stderr
+
+
+def test_contact_samples_option_is_bounded_and_reaches_the_simulator(cli, tmp_path):
+    d = tmp_path / "design.json"
+    assert cli("design", "-o", d).returncode == 0
+    out = tmp_path / "refused.json"
+    r = cli("scene", d, "--strain", "-0.02", "--contact-samples", "9", "-o", out)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--contact-samples" in r.stderr and "0–4" in r.stderr
+    assert not out.exists()
+    s = tmp_path / "samples.json"
+    assert cli("scene", d, "--strain", "-0.02", "--contact-samples", "2", "-o", s).returncode == 0
+    assert json.loads(s.read_text())["resolution"]["contact_samples"] == 2
+    r = cli("simulate", s)
+    assert r.returncode == 0 and "2 arc samples per soft boundary segment" in " ".join(r.stdout.split()), r.stderr

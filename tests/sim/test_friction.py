@@ -18,9 +18,11 @@ from granular_cli.sim.kernels import turn_sweeps
 SOFT, HARD = shipped_material("DM60"), shipped_material("VeroWhite")
 
 
-def _anchored(mu=0.3):
-    """A crowded cell (every contact kind pressing) with friction anchored there."""
-    sc = scene_from_design(make_design(), SOFT, HARD, strain=-0.3, mu=mu)
+def _anchored(mu=0.3, samples=0):
+    """A crowded cell (every contact kind pressing) with friction anchored there; ``samples``
+    arc points per soft boundary segment against the hard discs."""
+    sc = scene_from_design(make_design(), SOFT, HARD, strain=-0.3, mu=mu,
+                           resolution=SceneResolution(contact_samples=samples))
     system, x = build_system(sc)
     L = system.layout
     F = applied_gradient(30.0, -0.45)
@@ -131,8 +133,9 @@ def test_friction_cell_pairs_like_calculix_with_the_same_mu(tmp_path):
     assert r.stress_MPa[-1] == pytest.approx(float(ccx.stress_MPa[-1]), rel=0.2)
 
 
+@pytest.mark.parametrize("samples", [0, 2])
 @pytest.mark.parametrize("delta", [1e-3, 1e-4])
-def test_rigid_motions_do_not_slip(delta):
+def test_rigid_motions_do_not_slip(delta, samples):
     """Translating everything, or turning everything (positions, cell and every hard disc) by δ,
     slides no node–disc or disc–disc contact: slip 0 for a translation, O(δ²) for a rotation — a
     check of the sign and lever of every rotation term, in a crowded state with deep overlaps.

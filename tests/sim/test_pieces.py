@@ -7,6 +7,7 @@ import scipy.sparse as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from granular_cli.documents import SceneResolution
 from granular_cli.geometry.design import make_design
 from granular_cli.geometry.loading import applied_gradient
 from granular_cli.materials import shipped_material
@@ -34,9 +35,11 @@ def test_smooth_penalty_is_c2():
     assert d2[2] == pytest.approx(0.0, abs=1e-8) and e[3] == de[3] == d2[3] == 0.0
 
 
-def _crowded_state():
-    """Discs pushed into each other (every contact piece active), randomly jiggled."""
-    sc = scene_from_design(make_design(), shipped_material("DM60"), shipped_material("VeroWhite"), strain=-0.3)
+def _crowded_state(samples=0):
+    """Discs pushed into each other (every contact piece active), randomly jiggled; ``samples``
+    arc points per soft boundary segment against the hard discs."""
+    sc = scene_from_design(make_design(), shipped_material("DM60"), shipped_material("VeroWhite"), strain=-0.3,
+                           resolution=SceneResolution(contact_samples=samples))
     system, x = build_system(sc)
     L = system.layout
     F = applied_gradient(30.0, -0.45)
@@ -51,8 +54,9 @@ def _crowded_state():
     return system, x, F
 
 
-def test_every_piece_derivatives_match_finite_differences():
-    system, x, F = _crowded_state()
+@pytest.mark.parametrize("samples", [0, 2])
+def test_every_piece_derivatives_match_finite_differences(samples):
+    system, x, F = _crowded_state(samples)
     n = x.size
     v = np.random.default_rng(1).standard_normal(n)
     h = 1e-6

@@ -1,0 +1,66 @@
+"""First-order rigidity of a specimen's rigid, frictionless parts (fabrication.jamming)."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from granular_cli.fabrication import make_specimen
+from granular_cli.fabrication.jamming import admits_motion, fragility, jamming_of, rigid_jamming
+from granular_cli.geometry.design import make_design
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return rigid_jamming(make_specimen(make_design(), (5, 3)))
+
+
+def test_the_paper_specimen_is_jammed_but_needs_its_half_pieces_on_the_plate_and_bottom(paper):
+    # 66 hard discs each on three soft parts; the halves, segments and wall-side discs on the walls
+    assert (paper.n_parts, paper.n_dof, paper.n_part_contacts, paper.n_wall_contacts) == (111, 240, 198, 44)
+    assert paper.jammed
+    crit = paper.critical()
+    # each of the 12 halves has two corners on its wall; losing any one lets the plate descend
+    assert sorted(paper.kinds[k] for k in crit) == ["bottom"] * 12 + ["plate"] * 12
+    # and no part–part contact is critical on its own, though a few together are
+    assert fragility(paper, 1, draws=20) == 0.0
+    assert 0.0 < fragility(paper, 3, draws=20) <= 1.0
+    assert fragility(paper, 20, draws=10) == 1.0
+
+
+def test_without_the_plate_contacts_the_plate_descends_freely(paper):
+    keep = [k for k, kind in enumerate(paper.kinds) if kind != "plate"]
+    assert admits_motion(paper.rows[keep])
+
+
+def test_a_column_between_bottom_and_plate_is_jammed_and_a_leaning_pair_is_not():
+    R = 1.0
+    column = jamming_of([(5.0, 1.0), (5.0, 3.0)], [R, R], [None, None], 10.0, 4.0)
+    assert column.jammed and column.n_part_contacts == 1 and column.kinds.count("plate") == 1
+    # the lower disc in the bottom-left corner, the upper one resting on it at 60° under the
+    # plate: with no right wall it rolls off to the right and lets the plate down
+    low = (R, R)
+    up = (R + 2 * R * np.cos(np.pi / 3), R + 2 * R * np.sin(np.pi / 3))
+    leaning = jamming_of([low, up], [R, R], [None, None], 10.0, up[1] + R)
+    assert leaning.kinds.count("left") == 1 and not leaning.jammed
+    # a right wall against the upper disc stops it: jammed
+    wedged = jamming_of([low, up], [R, R], [None, None], up[0] + R, up[1] + R)
+    assert wedged.kinds.count("right") == 1 and wedged.jammed
+
+
+def test_a_half_disc_on_the_bottom_under_a_disc_is_jammed_only_with_both_corners():
+    R = 1.0
+    half = [(4.0, 0.0, 0.0), (6.0, 0.0, 1.0)]          # the half above the bottom, corners (4, 0) and (6, 0)
+    j = jamming_of([(5.0, 0.0), (5.0, 2.0)], [R, R], [half, None], 10.0, 3.0)
+    assert j.jammed and j.kinds.count("bottom") == 2 and j.n_dof == 5
+    # every contact carries the column: one corner gone, the half tips about the other and the disc sinks
+    assert [j.kinds[k] for k in j.critical()] == ["part", "bottom", "bottom", "plate"]
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**16), extra=st.integers(1, 20))
+def test_more_contacts_never_unjam(paper, seed, extra):
+    """Constraints only shrink the set of admissible motions: rows added to a jammed set keep it jammed."""
+    rng = np.random.default_rng(seed)
+    rows = rng.standard_normal((extra, paper.rows.shape[1]))
+    assert not admits_motion(np.vstack([paper.rows, rows]))
