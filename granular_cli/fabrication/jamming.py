@@ -65,7 +65,7 @@ class Jamming:
 def admits_motion(rows: np.ndarray) -> bool:
     """Is there a motion z (last entry the plate speed, fixed at 1) with rows @ z ≥ 0?"""
     n = rows.shape[1]
-    bounds = [(-1e3, 1e3)] * (n - 1) + [(1.0, 1.0)]      # the bound only scales a motion: a cone
+    bounds = [(None, None)] * (n - 1) + [(1.0, 1.0)]     # free speeds; a zero objective is never unbounded
     res = linprog(np.zeros(n), A_ub=-rows, b_ub=np.zeros(len(rows)), bounds=bounds, method="highs")
     if res.status not in (0, 2):
         raise RuntimeError(f"jamming LP ended with status {res.status}: {res.message}")
@@ -84,7 +84,8 @@ def jamming_of(centres, radii, outlines, width: float, height: float, tol_mm: fl
     """``rigid_jamming`` of parts given as disc centres (n, 2) and radii (n,) in the cavity
     [0, width] × [0, height] (mm), the top side the plate; ``outlines[k]`` is None for a full
     disc, else a trimmed piece's outline vertices (x, y, bulge) — its straight cuts lie on
-    the walls, and it touches other parts with its arc only."""
+    the walls, and it touches other parts with its arc only.  A piece touches a wall at its
+    outline's vertices (its cuts' corners) and where its arc is tangent to the wall."""
     W, H = float(width), float(height)
     C = np.asarray(centres, dtype=float).reshape(-1, 2)
     R = np.asarray(radii, dtype=float)
@@ -94,8 +95,8 @@ def jamming_of(centres, radii, outlines, width: float, height: float, tol_mm: fl
     n_dof = 2 * n + len(pieces)
     rows, kinds = [], []
 
-    def on_rim(k: int, x: np.ndarray) -> bool:          # a trimmed piece touches only with its arc
-        return outlines[k] is None or (tol_mm < x[0] < W - tol_mm and tol_mm < x[1] < H - tol_mm)
+    def on_rim(k: int, x: np.ndarray) -> bool:          # a trimmed piece touches only with its arc (corners included)
+        return outlines[k] is None or (-tol_mm <= x[0] <= W + tol_mm and -tol_mm <= x[1] <= H + tol_mm)
 
     d = C[None, :, :] - C[:, None, :]
     dist = np.linalg.norm(d, axis=-1)
@@ -113,10 +114,15 @@ def jamming_of(centres, radii, outlines, width: float, height: float, tol_mm: fl
     for k in range(n):
         for name, axis, value, inward in walls:
             nin = inward * np.eye(2)[axis]
+            # one-sided, as between parts: a part pressed into the wall touches it too
             if outlines[k] is None:
-                touching = [C[k] - R[k] * nin] if abs(C[k, axis] - inward * R[k] - value) < tol_mm else []
-            else:
-                touching = [np.array(v[:2], dtype=float) for v in outlines[k] if abs(v[axis] - value) < tol_mm]
+                touching = [C[k] - R[k] * nin] if inward * (C[k, axis] - value) - R[k] < tol_mm else []
+            else:                                          # its cuts' corners, and its arc where tangent
+                touching = [np.array(v[:2], dtype=float) for v in outlines[k] if inward * (v[axis] - value) < tol_mm]
+                tangent = C[k] - R[k] * nin
+                if (abs(inward * (C[k, axis] - value) - R[k]) < tol_mm and on_rim(k, tangent)
+                        and all(np.linalg.norm(tangent - x) > tol_mm for x in touching)):
+                    touching.append(tangent)
             for x in touching:
                 row = np.zeros(n_dof + 1)
                 row[2 * k:2 * k + 2] = nin

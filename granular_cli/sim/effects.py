@@ -80,6 +80,11 @@ def derive_effects(scene: Scene) -> tuple[str, ...]:
         effects.append("unloading")
     if scene.imperfections:
         effects.append("imperfections")
+    if deformable and scene.resolution.contact_samples:
+        raise UnsupportedEffectError(f"contact_samples = {scene.resolution.contact_samples} samples the soft "
+                                     "boundary against rigid hard discs, but this scene meshes its hard discs; "
+                                     "valid: contact_samples = 0, or rigid hard discs (granular scene "
+                                     "--hard-particles auto with E_hard / E0_soft ≥ 100)")
     if has_friction(scene):
         effects.append("friction")
     elif scene.resolution.friction_passes:

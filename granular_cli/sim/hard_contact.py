@@ -47,11 +47,13 @@ def pair_terms(x: np.ndarray, p: np.ndarray, q: np.ndarray, shift: np.ndarray, r
 _J = np.array([[0.0, -1.0], [1.0, 0.0]])      # a quarter turn counter-clockwise
 
 
-def arc_samples(ring: np.ndarray, samples: int, rel_tol: float = 1e-6):
+def arc_samples(ring: np.ndarray, samples: int, rel_tol: float = 1e-6, box=None):
     """Sample points of a closed boundary ring (nb, 2) (reference, counter-clockwise):
     ``samples`` per segment at even steps of angle on the arc through its two nodes when the
-    segment and its neighbours lie on one circle (a disc's rim), at even steps along the
-    chord otherwise (a trimmed piece's cut and the segments next to its corners).
+    segment and its neighbours lie on one circle (a disc's rim) and, with ``box`` (x0, y0, x1,
+    y1: a fixture's cavity), that arc lies inside it; at even steps along the chord otherwise
+    (a trimmed piece's cut — also one spanned by a single segment, whose nodes and neighbours
+    are all on the rim — and the segments next to its corners).
     Returns (segment start (k,), end (k,), Ma (k, 2, 2), Mb (k, 2, 2), chord weight of the
     end (k,)) with sample = Ma·A + Mb·B for the segment's nodes A, B in any configuration —
     exactly the arc point while the ring moves rigidly."""
@@ -68,6 +70,12 @@ def arc_samples(ring: np.ndarray, samples: int, rel_tol: float = 1e-6):
     dth = (np.arctan2(B[:, 1] - O[:, 1], B[:, 0] - O[:, 0]) - thA + np.pi) % (2 * np.pi) - np.pi
     ang = thA[:, None] + t[None, :] * dth[:, None]
     arc = O[:, None, :] + rho[:, None, None] * np.stack([np.cos(ang), np.sin(ang)], axis=-1)
+    if box is not None:                                  # an arc beyond a wall is a cut
+        x0, y0, x1, y1 = box
+        tol = 1e-9 * max(x1 - x0, y1 - y0)
+        inside = ((arc[..., 0] >= x0 - tol) & (arc[..., 0] <= x1 + tol)
+                  & (arc[..., 1] >= y0 - tol) & (arc[..., 1] <= y1 + tol)).all(axis=1)
+        on &= inside
     chord = A[:, None, :] + t[None, :, None] * e[:, None, :]
     S = np.where(on[:, None, None], arc, chord)                        # (nb, samples, 2)
     d = S - A[:, None, :]
@@ -117,7 +125,8 @@ class NodeCircleContact:
         if self.samples:
             bn = layout.boundary_nodes()
             ref = layout.reference_points()
-            per = [arc_samples(ref[bn[b]], self.samples) for b in range(layout.n_soft)]
+            box = (0.0, 0.0, space.width, space.height) if hasattr(space, "width") else None   # a fixture's cavity
+            per = [arc_samples(ref[bn[b]], self.samples, box=box) for b in range(layout.n_soft)]
             self._body_a = np.array([bn[b][s[0]] for b, s in enumerate(per)])
             self._body_b = np.array([bn[b][s[1]] for b, s in enumerate(per)])
             self._body_Ma = np.array([s[2] for s in per])

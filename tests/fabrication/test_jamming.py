@@ -24,7 +24,7 @@ def test_the_paper_specimen_is_jammed_but_needs_its_half_pieces_on_the_plate_and
     assert sorted(paper.kinds[k] for k in crit) == ["bottom"] * 12 + ["plate"] * 12
     # and no part–part contact is critical on its own, though a few together are
     assert fragility(paper, 1, draws=20) == 0.0
-    assert 0.0 < fragility(paper, 3, draws=20) <= 1.0
+    assert 0.0 < fragility(paper, 3, draws=20) < 1.0
     assert fragility(paper, 20, draws=10) == 1.0
 
 
@@ -64,3 +64,27 @@ def test_more_contacts_never_unjam(paper, seed, extra):
     rng = np.random.default_rng(seed)
     rows = rng.standard_normal((extra, paper.rows.shape[1]))
     assert not admits_motion(np.vstack([paper.rows, rows]))
+
+
+def test_a_mechanism_with_fast_parts_is_still_a_mechanism():
+    """A large disc (R = 1500) on two small touching ones (r = 1) on the bottom: as the small
+    ones roll apart the large one descends — its plate at unit speed needs them ≈ 1500× faster."""
+    r, R, W = 1.0, 1500.0, 3002.0
+    y = r + np.sqrt((R + r) ** 2 - r * r)
+    j = jamming_of([(W / 2 - r, r), (W / 2 + r, r), (W / 2, y)], [r, r, R], [None] * 3, W, y + R)
+    assert j.n_part_contacts == 3 and not j.jammed
+
+
+def test_pieces_touch_with_their_arcs_only():
+    """Two segments on the left wall whose uncut discs would touch beyond the wall do not touch;
+    moved in until their arcs meet inside the cavity, they do."""
+    R = 6.0
+
+    def segment(cx, cy):
+        k = np.sqrt(R * R - cx * cx)
+        return [(0.0, cy + k, 0.0), (0.0, cy - k, np.tan(np.arccos(-cx / R) / 2))]   # cut, then arc
+
+    outside = jamming_of([(-2.0, 10.0), (-2.0, 22.0)], [R, R], [segment(-2.0, 10.0), segment(-2.0, 22.0)], 40.0, 40.0)
+    assert outside.n_part_contacts == 0 and outside.kinds.count("left") == 4
+    inside = jamming_of([(2.0, 10.0), (2.0, 22.0)], [R, R], [segment(2.0, 10.0), segment(2.0, 22.0)], 40.0, 40.0)
+    assert inside.n_part_contacts == 1

@@ -207,6 +207,9 @@ def test_contact_samples_option_is_bounded_and_reaches_the_simulator(cli, tmp_pa
     r = cli("scene", d, "--strain", "-0.02", "--contact-samples", "9", "-o", out)
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--contact-samples" in r.stderr and "0–4" in r.stderr
     assert not out.exists()
+    r = cli("scene", d, "--strain", "-0.02", "--contact-samples", "2", "--hard-particles", "deformable", "-o", out)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "contact_samples = 2" in r.stderr and "rigid" in r.stderr
+    assert not out.exists()
     s = tmp_path / "samples.json"
     assert cli("scene", d, "--strain", "-0.02", "--contact-samples", "2", "-o", s).returncode == 0
     assert json.loads(s.read_text())["resolution"]["contact_samples"] == 2

@@ -26,8 +26,9 @@ def _apply(a, b, Ma, Mb, ring):
 @given(rings=st.integers(2, 8), samples=st.integers(1, 4), R=st.floats(0.5, 20.0),
        th0=st.floats(-3.2, 3.2), th1=st.floats(-3.2, 3.2), tx=st.floats(-50, 50), ty=st.floats(-50, 50))
 def test_samples_lie_on_the_disc_and_follow_it_rigidly(rings, samples, R, th0, th1, tx, ty):
-    """Built on one placement of a disc's ring, the samples are on its circle (to rounding,
-    1e-12 of R) at even angles between the nodes, and stay on it for any other rigid placement."""
+    """Built on one placement of a disc's ring, the samples are on its circle (to rounding:
+    1e-11 of R, trigonometry on coordinates up to 50 mm) at even angles between the nodes, and
+    stay on it for any other rigid placement."""
     m = disc_mesh(1.0, rings)
     place0 = _rigid(th0, np.array([tx, ty]))
     ring0 = place0(R * m.nodes[m.boundary])
@@ -49,17 +50,33 @@ def test_samples_lie_on_the_disc_and_follow_it_rigidly(rings, samples, R, th0, t
 
 def test_samples_on_a_trimmed_piece_keep_its_cut_straight():
     """A half disc on the bottom wall: samples on its arc lie on the circle, those on its cut
-    on the wall (y = 0), the two segments at each corner on their chords."""
+    on the wall (y = 0), the segments at each corner on their chords — none below the cut."""
     c, R = (10.0, 0.0), 6.0
     mesh = piece_mesh(piece_outline(c, R, (0.0, 0.0, 40.0, 40.0)), c, R, 4)
     ring = mesh.nodes[mesh.boundary]
-    a, b, Ma, Mb, _ = arc_samples(ring, 2)
+    a, b, Ma, Mb, alpha = arc_samples(ring, 2)
     S = _apply(a, b, Ma, Mb, ring)
     on_circle = np.abs(np.linalg.norm(S - c, axis=1) - R) < 1e-9
     on_cut = np.abs(S[:, 1]) < 1e-9
-    assert np.all(on_circle | on_cut | (S[:, 1] > 0))             # nothing below the cut
-    assert on_circle.sum() > 0.5 * len(S) and on_cut.sum() >= 2
+    chord = (1 - alpha)[:, None] * ring[a] + alpha[:, None] * ring[b]
+    on_chord = np.linalg.norm(S - chord, axis=1) < 1e-9
     assert np.all(S[:, 1] > -1e-12)
+    assert np.all(on_circle | on_chord) and on_cut.sum() >= 2 and on_circle.sum() > 0.5 * len(S)
+    assert np.all(on_chord[on_cut])
+
+
+@pytest.mark.parametrize("rings", [2, 4])
+def test_a_cut_spanned_by_one_segment_is_not_taken_for_rim(rings):
+    """A sliver cut (0.1 mm deep) meshed coarsely has only its two corners on the wall, and its
+    four nodes around it all lie on the disc's circle: only the cavity tells that the arc through
+    them lies beyond the wall — with ``box`` those samples stay on the cut."""
+    c, R, box = (5.9, 20.0), 6.0, (0.0, 0.0, 40.0, 40.0)
+    ring = piece_mesh(piece_outline(c, R, box), c, R, rings).nodes
+    ring = ring[piece_mesh(piece_outline(c, R, box), c, R, rings).boundary]
+    bare = _apply(*arc_samples(ring, 2)[:4], ring)
+    assert bare[:, 0].min() < -0.05                                  # without the box: beyond the wall
+    fenced = _apply(*arc_samples(ring, 2, box=box)[:4], ring)
+    assert fenced[:, 0].min() > -1e-12
 
 
 def _one_pair(samples, depth):

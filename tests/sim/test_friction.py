@@ -140,14 +140,19 @@ def test_rigid_motions_do_not_slip(delta, samples):
     slides no node–disc or disc–disc contact: slip 0 for a translation, O(δ²) for a rotation — a
     check of the sign and lever of every rotation term, in a crowded state with deep overlaps.
     (A node pressed a depth g into a soft segment slips by δ·g under such a rotation: the lagged
-    segment point is on the boundary, not under the node — ≤ 1e-4 mm at the working penetration.)"""
+    segment point is on the boundary, not under the node — ≤ 1e-4 mm at the working penetration.)
+    With arc samples each slips as the chord point under it, with that point's lever."""
     from granular_cli.sim.friction import Friction
 
-    system, _, x0, F = _anchored()
+    system, _, x0, F = _anchored(samples=samples)
     disc_pieces = [p for p in system.pieces if type(p).__name__ in ("NodeCircleContact", "HardHardContact")]
     friction = Friction(system.space, [(p, 0.3) for p in disc_pieces], eps=0.01)
     friction.anchor(x0, F)
     assert (friction.c.v != 0).sum() > 20
+    # with samples, some pressing contacts are samples (two nodes with chord weights in slots 0 and 1)
+    nc = next(p for p in disc_pieces if type(p).__name__ == "NodeCircleContact")
+    n_sampled = int((nc.frictional_contacts(x0, F).w[:, 1] != 0).sum())
+    assert (n_sampled > 10) if samples else (n_sampled == 0)
     L = system.layout
     rot = L.rotation_points()
     x = x0.copy()

@@ -78,6 +78,9 @@ def test_every_piece_derivatives_match_finite_differences(samples):
         dW = (piece.evaluate(x, F + dF, 1).energy - piece.evaluate(x, F - dF, 1).energy) / 2
         assert dW == pytest.approx(np.sum(ev.dW_dF * dF), rel=1e-5, abs=1e-14), piece
     assert active == 4       # elasticity, soft–hard, hard–hard and soft–soft contact all exercised
+    nc = next(p for p in system.pieces if type(p).__name__ == "NodeCircleContact")
+    pressing = np.linalg.norm(nc.sample_points(x) - x[nc.sq] - system.space.shifts(F, nc.sn), axis=1) < nc.sreach
+    assert (pressing.sum() > 10) if samples else (len(nc.sa) == 0)         # the samples' terms were exercised
 
 
 @settings(max_examples=25, deadline=None)
