@@ -173,24 +173,49 @@ def _smooth_penalty(g, k, w):
 
 
 @njit(cache=True)
+def _triplets(n):
+    """Empty Hessian triplet arrays (rows, cols, vals) of length n."""
+    return np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64), np.empty(n)
+
+
+@njit(cache=True)
+def _gaps(P, x, q, shift, reach):
+    """Gaps |P − x[q] − s| − reach of points P (m, 2) to circle centres, and how many are < 0."""
+    m = P.shape[0]
+    gaps = np.empty(m)
+    n_act = 0
+    for c in range(m):
+        dx = P[c, 0] - x[q[c], 0] - shift[c, 0]
+        dy = P[c, 1] - x[q[c], 1] - shift[c, 1]
+        gaps[c] = np.sqrt(dx * dx + dy * dy) - reach[c]
+        if gaps[c] < 0.0:
+            n_act += 1
+    return gaps, n_act
+
+
+@njit(cache=True)
+def _pair_block(dx, dy, g, k, width, K):
+    """One pressing point–circle pair at separation (dx, dy), gap g: (energy, e', ux, uy), and
+    K (2, 2) filled with its Hessian block e'' u⊗u + (e'/d)(I − u⊗u) on the point."""
+    dist = max(np.sqrt(dx * dx + dy * dy), 1e-300)
+    ux, uy = dx / dist, dy / dist
+    e, de, d2e = _smooth_penalty(g, k, width)
+    uu = ((ux * ux, ux * uy), (uy * ux, uy * uy))
+    for i in range(2):
+        for j in range(2):
+            K[i, j] = d2e * uu[i][j] + (de / dist) * ((1.0 if i == j else 0.0) - uu[i][j])
+    return e, de, ux, uy
+
+
+@njit(cache=True)
 def pair_loop(x, p, q, shift, reach, k, width, n_dof, order):
     """hard_contact.pair_terms, one pair at a time: energy, gradient (n_dof,), the Hessian
     triplets of the pressing pairs (rows, cols, vals; 16 per pair), ∂E/∂s (m, 2), gaps (m,)."""
     m = p.shape[0]
     grad = np.zeros(n_dof)
     dEds = np.zeros((m, 2))
-    gaps = np.empty(m)
-    n_act = 0
-    for c in range(m):
-        dx = x[p[c], 0] - x[q[c], 0] - shift[c, 0]
-        dy = x[p[c], 1] - x[q[c], 1] - shift[c, 1]
-        gaps[c] = np.sqrt(dx * dx + dy * dy) - reach[c]
-        if gaps[c] < 0.0:
-            n_act += 1
-    nt = 16 * n_act if order >= 2 else 0
-    rows = np.empty(nt, dtype=np.int64)
-    cols = np.empty(nt, dtype=np.int64)
-    vals = np.empty(nt)
+    gaps, n_act = _gaps(x[p], x, q, shift, reach)
+    rows, cols, vals = _triplets(16 * n_act if order >= 2 else 0)
     energy = 0.0
     t = 0
     dofs = np.empty(4, dtype=np.int64)
@@ -201,9 +226,7 @@ def pair_loop(x, p, q, shift, reach, k, width, n_dof, order):
             continue
         dx = x[p[c], 0] - x[q[c], 0] - shift[c, 0]
         dy = x[p[c], 1] - x[q[c], 1] - shift[c, 1]
-        dist = max(np.sqrt(dx * dx + dy * dy), 1e-300)
-        ux, uy = dx / dist, dy / dist
-        e, de, d2e = _smooth_penalty(g, k[c], width)
+        e, de, ux, uy = _pair_block(dx, dy, g, k[c], width, Kpp)
         energy += e
         fx, fy = de * ux, de * uy
         grad[2 * p[c]] += fx
@@ -213,11 +236,7 @@ def pair_loop(x, p, q, shift, reach, k, width, n_dof, order):
         dEds[c, 0], dEds[c, 1] = -fx, -fy
         if order < 2:
             continue
-        # e'' u⊗u + (e'/d)(I − u⊗u) on (p, p), (q, q); minus it on (p, q), (q, p)
-        uu = ((ux * ux, ux * uy), (uy * ux, uy * uy))
-        for i in range(2):
-            for j in range(2):
-                Kpp[i, j] = d2e * uu[i][j] + (de / dist) * ((1.0 if i == j else 0.0) - uu[i][j])
+        # Kpp on (p, p), (q, q); minus it on (p, q), (q, p)
         dofs[0], dofs[1], dofs[2], dofs[3] = 2 * p[c], 2 * p[c] + 1, 2 * q[c], 2 * q[c] + 1
         for a in range(4):
             for b in range(4):
@@ -239,22 +258,13 @@ def sample_pair_loop(x, a, b, Ma, Mb, q, shift, reach, k, width, n_dof, order):
     m = a.shape[0]
     grad = np.zeros(n_dof)
     dEds = np.zeros((m, 2))
-    gaps = np.empty(m)
     P = np.empty((m, 2))
-    n_act = 0
     for c in range(m):
         for i in range(2):
             P[c, i] = (Ma[c, i, 0] * x[a[c], 0] + Ma[c, i, 1] * x[a[c], 1]
                        + Mb[c, i, 0] * x[b[c], 0] + Mb[c, i, 1] * x[b[c], 1])
-        dx = P[c, 0] - x[q[c], 0] - shift[c, 0]
-        dy = P[c, 1] - x[q[c], 1] - shift[c, 1]
-        gaps[c] = np.sqrt(dx * dx + dy * dy) - reach[c]
-        if gaps[c] < 0.0:
-            n_act += 1
-    nt = 36 * n_act if order >= 2 else 0
-    rows = np.empty(nt, dtype=np.int64)
-    cols = np.empty(nt, dtype=np.int64)
-    vals = np.empty(nt)
+    gaps, n_act = _gaps(P, x, q, shift, reach)
+    rows, cols, vals = _triplets(36 * n_act if order >= 2 else 0)
     energy = 0.0
     t = 0
     dofs = np.empty(6, dtype=np.int64)
@@ -267,9 +277,7 @@ def sample_pair_loop(x, a, b, Ma, Mb, q, shift, reach, k, width, n_dof, order):
             continue
         dx = P[c, 0] - x[q[c], 0] - shift[c, 0]
         dy = P[c, 1] - x[q[c], 1] - shift[c, 1]
-        dist = max(np.sqrt(dx * dx + dy * dy), 1e-300)
-        ux, uy = dx / dist, dy / dist
-        e, de, d2e = _smooth_penalty(g, k[c], width)
+        e, de, ux, uy = _pair_block(dx, dy, g, k[c], width, K)
         energy += e
         fx, fy = de * ux, de * uy
         for j in range(2):
@@ -280,10 +288,8 @@ def sample_pair_loop(x, a, b, Ma, Mb, q, shift, reach, k, width, n_dof, order):
         dEds[c, 0], dEds[c, 1] = -fx, -fy
         if order < 2:
             continue
-        uu = ((ux * ux, ux * uy), (uy * ux, uy * uy))
         for i in range(2):
             for j in range(2):
-                K[i, j] = d2e * uu[i][j] + (de / dist) * ((1.0 if i == j else 0.0) - uu[i][j])
                 T[i, j] = Ma[c, i, j]
                 T[i, 2 + j] = Mb[c, i, j]
                 T[i, 4 + j] = -1.0 if i == j else 0.0
