@@ -521,3 +521,22 @@ def test_no_friction_is_lagged_from_the_stress_free_start(monkeypatch):
     lead = next(k for k, (rest, _) in enumerate(seen) if not rest)    # the anchors at the start (cut-backs)
     assert lead >= 1 and all(n == 0 for _, n in seen[:lead])
     assert not any(rest for rest, _ in seen[lead:]) and seen[-1][1] > 0
+
+
+@pytest.mark.parametrize("args, word", [(("--specimen", "--jitter", "0.1"), "--jitter"),
+                                        (("--specimen", "--jitter", "nan"), "--jitter"),
+                                        (("--specimen", "--jitter", "0.001", "--seed", "-1"), "--seed"),
+                                        (("--jitter", "0.001"), "--jitter is for --specimen")])
+def test_ccx_reference_refuses_a_bad_jitter_before_running(tmp_path, args, word):
+    """benchmarks/ccx_reference.py: a jitter beyond the bound, NaN, a negative seed or a jitter
+    without --specimen is refused by argparse (exit 2, the option named) before CalculiX runs,
+    and no result is written."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    out = tmp_path / "ref.json"
+    script = Path(__file__).resolve().parents[2] / "benchmarks" / "ccx_reference.py"
+    p = subprocess.run([sys.executable, str(script), *args, "-o", str(out)], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2, p.stderr
+    assert word in p.stderr and "Traceback" not in p.stderr and not out.exists()
