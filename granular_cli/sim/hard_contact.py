@@ -112,12 +112,12 @@ class NodeCircleContact:
     def __init__(self, layout: Layout, space: PeriodicCell, k_node: np.ndarray, margin: float, width: float,
                  samples: int = 0):
         self.layout, self.space, self.margin, self.width = layout, space, margin, width
-        self.k_node = np.asarray(k_node, dtype=float) / (samples + 1)
+        self.samples = samples if layout.n_soft and layout.n_hard else 0
+        self.k_node = np.asarray(k_node, dtype=float) / (self.samples + 1)     # (nb,): one ring for all bodies
         self.p = self.q = np.zeros(0, dtype=int)
         self.n = np.zeros((0, 2), dtype=int)
         self.reach = self.k = np.zeros(0)
         # per soft body: its samples' segment nodes (global) and maps, from its reference ring
-        self.samples = samples if layout.n_soft and layout.n_hard else 0
         self.sa = self.sb = self.sq = np.zeros(0, dtype=np.int64)
         self.sMa = self.sMb = np.zeros((0, 2, 2))
         self.sn = np.zeros((0, 2), dtype=int)
@@ -132,7 +132,7 @@ class NodeCircleContact:
             self._body_Ma = np.array([s[2] for s in per])
             self._body_Mb = np.array([s[3] for s in per])
             self._body_alpha = np.array([s[4] for s in per])
-            self._body_k = np.repeat(self.k_node, self.samples, axis=-1)
+            self._sample_k = np.repeat(self.k_node, self.samples)      # its segment's first node's share
 
     def refresh(self, x: np.ndarray, F_bar: np.ndarray) -> None:
         """Candidate (node or sample, hard disc, image) triples near contact, once per increment."""
@@ -148,7 +148,7 @@ class NodeCircleContact:
         self.q = np.repeat(L.hard_points()[h], nb)
         self.n = np.repeat(n, nb, axis=0)
         self.reach = np.repeat(L.hard_radii[h], nb)
-        self.k = self.k_node[i].ravel() if np.ndim(self.k_node) == 2 else np.tile(self.k_node, len(i))
+        self.k = np.tile(self.k_node, len(i))
         # keep the nodes that can reach the disc within this increment
         s = self.space.shifts(F_bar, self.n)
         g = np.linalg.norm(x[self.p] - x[self.q] - s, axis=1) - self.reach
@@ -163,7 +163,7 @@ class NodeCircleContact:
         self.sq = np.repeat(L.hard_points()[h], m)
         self.sn = np.repeat(n, m, axis=0)
         self.sreach = np.repeat(L.hard_radii[h], m)
-        self.sk = self._body_k[i].ravel() if np.ndim(self._body_k) == 2 else np.tile(self._body_k, len(i))
+        self.sk = np.tile(self._sample_k, len(i))
         g = np.linalg.norm(self.sample_points(x) - x[self.sq] - self.space.shifts(F_bar, self.sn), axis=1) - self.sreach
         keep = g < self.margin
         for name in ("sa", "sb", "sMa", "sMb", "salpha", "sq", "sn", "sreach", "sk"):
@@ -197,27 +197,22 @@ class NodeCircleContact:
         arc's bulge (≤ the sagitta h²/8R) is left out of its slip when the soft disc turns alone."""
         lam, u, d, act = _normal_forces(x, self.p, self.q, self.space.shifts(F_bar, self.n), self.reach, self.k,
                                         self.width)
-        pts_p, pts_b, w_p, w_b, qq = self.p[act], np.full(int(act.sum()), -1), np.ones(int(act.sum())), \
-            np.zeros(int(act.sum())), self.q[act]
-        nn = self.n[act]
+        m = int(act.sum())
+        # per pressing contact: (λ, u, lever, first point, its weight, second point (−1: none), its weight, disc, image, r)
+        parts = [(lam, u, d, self.p[act], np.ones(m), np.full(m, -1), np.zeros(m), self.q[act], self.n[act],
+                  self.reach[act])]
         if len(self.sa):
             shift = self.space.shifts(F_bar, self.sn)
             ls, us, _, acts = _normal_forces_at(self.sample_points(x), x, self.sq, shift, self.sreach, self.sk,
                                                 self.width)
-            al = self.salpha[acts][:, None]
-            chord = (1.0 - al) * x[self.sa[acts]] + al * x[self.sb[acts]]
+            al = self.salpha[acts]
+            chord = (1.0 - al)[:, None] * x[self.sa[acts]] + al[:, None] * x[self.sb[acts]]
             ds = np.einsum("ki,ki->k", chord - x[self.sq[acts]] - shift[acts], us)   # the chord point's lever
-            lam, u, d = np.concatenate([lam, ls]), np.vstack([u, us]), np.concatenate([d, ds])
-            pts_p, pts_b = np.concatenate([pts_p, self.sa[acts]]), np.concatenate([pts_b, self.sb[acts]])
-            w_p = np.concatenate([w_p, 1.0 - self.salpha[acts]])
-            w_b = np.concatenate([w_b, self.salpha[acts]])
-            qq, nn = np.concatenate([qq, self.sq[acts]]), np.vstack([nn, self.sn[acts]])
-            reach = np.concatenate([self.reach[act], self.sreach[acts]])
-        else:
-            reach = self.reach[act]
+            parts.append((ls, us, ds, self.sa[acts], 1.0 - al, self.sb[acts], al, self.sq[acts], self.sn[acts],
+                          self.sreach[acts]))
+        lam, u, d, pa, wa, pb, wb, qq, nn, reach = (np.concatenate(c) for c in zip(*parts))
         rot = self.layout.rotation_points()[qq - self.layout.n_soft_nodes]
-        return FrictionalContacts.build(lam, perp(u), [(pts_p, w_p), (pts_b, w_b), (qq, -1.0)],
-                                        [(rot, -d / reach)], nn)
+        return FrictionalContacts.build(lam, perp(u), [(pa, wa), (pb, wb), (qq, -1.0)], [(rot, -d / reach)], nn)
 
 
 class HardHardContact:
