@@ -31,7 +31,14 @@ def main() -> None:
     ap.add_argument("--draws", type=int, default=40)
     ap.add_argument("--seed", type=int, default=0)
     a = ap.parse_args()
-    m1, m2 = (int(v) for v in a.cells.lower().split("x"))
+    try:
+        m1, m2 = (int(v) for v in a.cells.lower().split("x"))
+    except ValueError:
+        ap.error(f"--cells {a.cells!r}: valid is NxM with N, M ≥ 1 (the paper's 5x3)")
+    if m1 < 1 or m2 < 1:
+        ap.error(f"--cells {a.cells!r}: valid is NxM with N, M ≥ 1 (the paper's 5x3)")
+    if a.draws < 1:
+        ap.error(f"--draws {a.draws}: valid is an integer ≥ 1")
     design = make_design()
     spec = make_specimen(design, (m1, m2))
     t = time.perf_counter()

@@ -88,3 +88,17 @@ def test_pieces_touch_with_their_arcs_only():
     assert outside.n_part_contacts == 0 and outside.kinds.count("left") == 4
     inside = jamming_of([(2.0, 10.0), (2.0, 22.0)], [R, R], [segment(2.0, 10.0), segment(2.0, 22.0)], 40.0, 40.0)
     assert inside.n_part_contacts == 1
+
+
+@pytest.mark.parametrize("args, word", [(("--cells", "abc"), "--cells"), (("--cells", "0x3"), "--cells"),
+                                        (("--draws", "0"), "--draws")])
+def test_the_jamming_script_refuses_bad_options(args, word):
+    """benchmarks/jamming.py: a malformed or empty --cells, or no draws: argparse's exit 2 naming
+    the option, no traceback, nothing on stdout."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[2] / "benchmarks" / "jamming.py"
+    p = subprocess.run([sys.executable, str(script), *args], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and word in p.stderr and "Traceback" not in p.stderr and p.stdout == ""

@@ -61,6 +61,20 @@ def test_bad_input_exits_2_with_one_line(cli, tmp_path):
         edited.write_text(json.dumps(doc))
         r = cli("simulate", edited, "--json")
         assert r.returncode == 2 and r.stderr.count("\n") == 1 and shown in r.stderr and r.stdout == "", r.stderr
+    # contact samples edited by hand: too many, negative, or with meshed hard discs (nothing to sample against)
+    for edit, shown in (({"contact_samples": 9}, "contact_samples"), ({"contact_samples": -1}, "contact_samples")):
+        doc = json.loads(good.read_text())
+        doc["resolution"].update(edit)
+        edited = tmp_path / "samples.json"
+        edited.write_text(json.dumps(doc))
+        r = cli("simulate", edited, "--json")
+        assert r.returncode == 2 and r.stderr.count("\n") == 1 and shown in r.stderr and r.stdout == "", r.stderr
+    doc = json.loads(good.read_text())
+    doc["resolution"]["contact_samples"] = 2
+    doc["hard_particles"] = "deformable"
+    edited.write_text(json.dumps(doc))
+    r = cli("simulate", edited, "--json")
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "contact_samples = 2" in r.stderr and r.stdout == ""
     # strain paths edited by hand: a waypoint that does not move (a zero-strain increment, once
     # NaN positions), NaN, or beyond −0.6 (inverted elements): one line naming the path
     for path, shown in (([0.0, -0.02], "0.0"), ([-0.02, -0.02, 0.0], "-0.02"), ([float("nan")], "nan"),
