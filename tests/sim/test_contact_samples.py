@@ -108,3 +108,25 @@ def test_a_hard_disc_between_two_nodes_sinks_without_samples_and_is_pushed_out_w
     assert ev.energy > 0.0
     force_on_hard = -ev.grad.reshape(-1, 2)[-1]
     assert force_on_hard @ out > 0.99 * np.linalg.norm(force_on_hard)     # along the ray, outwards
+
+
+@pytest.mark.parametrize("bad", ["missing", "corrupt", "rings", "samples"])
+def test_the_samples_benchmark_refuses_bad_input_before_running(tmp_path, bad):
+    """benchmarks/bench_samples.py: a missing or corrupt CalculiX result, or rings / samples out of
+    range: argparse's exit 2 naming it, no traceback, nothing on stdout."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    good = tmp_path / "good.json"
+    good.write_text('{"strain": [-0.1, -0.2], "stress_MPa": [-0.1, -0.2]}')
+    corrupt = tmp_path / "corrupt.json"
+    corrupt.write_text("{not json")
+    args = {"missing": ["--ccx-mu0", str(tmp_path / "none.json"), "--ccx-mu01", str(good)],
+            "corrupt": ["--ccx-mu0", str(good), "--ccx-mu01", str(corrupt)],
+            "rings": ["--ccx-mu0", str(good), "--ccx-mu01", str(good), "--rings", "4,x"],
+            "samples": ["--ccx-mu0", str(good), "--ccx-mu01", str(good), "--samples", "9"]}[bad]
+    word = {"missing": "none.json", "corrupt": "corrupt.json", "rings": "--rings", "samples": "--samples"}[bad]
+    script = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_samples.py"
+    p = subprocess.run([sys.executable, str(script), *args], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and word in p.stderr and "Traceback" not in p.stderr and p.stdout == ""
