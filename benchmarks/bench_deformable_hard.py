@@ -1,7 +1,7 @@
 """Effect deformable-hard: meshed hard discs against rigid ones, and what they cost.
 
 Run:  python benchmarks/bench_deformable_hard.py [--mu 0] [--rings 8] [--moduli 25,100,250,2000]
-      [--ccx VEROWHITE.json] [--johnson]
+      [--ccx VEROWHITE.json] [--ccx-hard E100.json ...] [--johnson]
 
 1. The paper's unit cell (DM60 with VeroWhite, χ = 0.4, θ = 30°) to ε = −0.2 with rigid hard
    discs and with them meshed (``hard_particles = "deformable"``): wall time
@@ -13,7 +13,10 @@ Run:  python benchmarks/bench_deformable_hard.py [--mu 0] [--rings 8] [--moduli 
    ratio below 100 to DM60's 2.485 MPa meshes them by itself): σ_eng, time, iterations, and
    σ_eng(−0.2) against meshed VeroWhite — the hard discs' compliance alone, at the same
    discretisation (what ``RIGID_RATIO`` neglects).
-3. ``--johnson``: one meshed hard disc (R = 6 mm, ν = 0.4) between two rigid plates, against
+3. ``--ccx-hard`` (repeatable): a ``ccx_reference.py --hard-modulus E`` result (its hard discs
+   VeroWhite's record at E MPa, same μ): the built-in cell at that E (meshed below 100:1) against
+   it — σ_eng at the marks for both and the RMS difference over ε ∈ [0, −0.2].
+4. ``--johnson``: one meshed hard disc (R = 6 mm, ν = 0.4) between two rigid plates, against
    Johnson's plane-stress line contact, at E = 25 and 100 MPa and 8 and 12 rings: the plate
    force's error at δ/2R = 0.5 … 4 %.
 """
@@ -89,8 +92,11 @@ def main() -> None:
     ap.add_argument("--rings", type=int, default=8)
     ap.add_argument("--moduli", default="248,100,50,25", help="hard moduli to run, MPa (comma-separated)")
     ap.add_argument("--ccx", default=None, help="a ccx_reference.py unit-cell result of the same μ")
+    ap.add_argument("--ccx-hard", action="append", default=[], metavar="JSON",
+                    help="a ccx_reference.py --hard-modulus E result of the same μ (repeatable)")
     ap.add_argument("--johnson", action="store_true")
     a = ap.parse_args()
+    refs = [_reference(ap, path, a.mu) for path in a.ccx_hard]
     print(f"paper unit cell to ε = −0.2, μ = {a.mu:g}, {a.rings} rings; σ_eng MPa at ε = "
           + ", ".join(f"{e:g}" for e in MARKS))
     t_rigid, rigid = _timed(_cell(VERO, a.mu, a.rings))
@@ -111,8 +117,32 @@ def main() -> None:
         if r.layout.hard_bodies:              # the hard discs' compliance alone: against meshed VeroWhite
             print(f"  σ_eng(−0.2) against meshed VeroWhite (same discretisation): "
                   f"{100 * (r.stress_MPa[-1] / meshed.stress_MPa[-1] - 1):+.1f} %")
+    for path, ref in zip(a.ccx_hard, refs):
+        E = float(ref["hard_E_MPa"])
+        dt, r = _timed(_cell(_hard(E), a.mu, a.rings))
+        err = relative_rms(r.strain, r.stress_MPa, ref["strain"], ref["stress_MPa"])
+        print(_line(f"E_hard = {E:g} MPa {'meshed' if r.layout.hard_bodies else 'rigid'}", dt, r))
+        print(f"{'  CalculiX ' + str(ref.get('mesh_mm')) + ' mm':<28} {ref['wall_s']:6.2f} s {'':20}σ_eng "
+              + " ".join(f"{float(np.interp(e, ref['strain'][::-1], ref['stress_MPa'][::-1])):8.4f}" for e in MARKS)
+              + f"  converged {ref.get('converged')}")
+        print(f"  against CalculiX ({path}): RMS {100 * err:.1f} %")
     if a.johnson:
         johnson()
+
+
+def _reference(ap, path: str, mu: float) -> dict:
+    """A ``ccx_reference.py --hard-modulus`` result, or argparse's one-line error (exit 2)."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            ref = json.load(f)
+        E, ok = float(ref["hard_E_MPa"]), len(ref["strain"]) == len(ref["stress_MPa"]) > 1
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        ap.error(f"--ccx-hard {path}: not a ccx_reference.py --hard-modulus result ({exc})")
+    if not ok or not E > 0:
+        ap.error(f"--ccx-hard {path}: needs strain and stress_MPa of equal length and hard_E_MPa > 0")
+    if float(ref.get("mu", mu)) != mu:
+        ap.error(f"--ccx-hard {path}: its μ = {ref.get('mu')} is not --mu {mu:g}")
+    return ref
 
 
 if __name__ == "__main__":

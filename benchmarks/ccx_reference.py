@@ -19,12 +19,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import time
 
 from granular_cli.decks import run_unit_cell
 from granular_cli.errors import InputError
 from granular_cli.fabrication import check_jitter
 from granular_cli.geometry.design import make_design
+from granular_cli.materials import shipped_material
 
 
 def main() -> None:
@@ -38,10 +40,16 @@ def main() -> None:
     ap.add_argument("--jitter", type=float, default=0.0, help="with --specimen: move every full part rigidly by a "
                     "seeded normal jitter of this std, mm (the built-in scene's perturbation_mm is 1e-3)")
     ap.add_argument("--seed", type=int, default=0, help="the jitter's seed")
+    ap.add_argument("--hard-modulus", type=float, default=None, help="unit cell: the hard discs are VeroWhite's "
+                    "record with this Young's modulus, MPa (below 100x DM60's the built-in meshes them too)")
     ap.add_argument("--timeout", type=float, default=3600.0, help="seconds")
     ap.add_argument("-o", "--output", required=True)
     a = ap.parse_args()
+    if a.hard_modulus is not None and not (math.isfinite(a.hard_modulus) and a.hard_modulus > 0):
+        ap.error(f"--hard-modulus {a.hard_modulus}: valid is a finite modulus > 0 MPa")
     if a.specimen:
+        if a.hard_modulus is not None:
+            ap.error("--hard-modulus is for the unit cell")
         if a.cells != "1x1":
             ap.error("--cells is for the unit cell; the specimen is the paper's 5x3")
         try:
@@ -55,9 +63,13 @@ def main() -> None:
         ap.error("--jitter is for --specimen")
     cells = tuple(int(c) for c in a.cells.split("x"))
     t = time.perf_counter()
+    hard = None
+    if a.hard_modulus is not None:
+        vero = shipped_material("VeroWhite")
+        hard = vero.model_copy(update={"name": f"VeroWhite-E{a.hard_modulus:g}", "E_MPa": a.hard_modulus})
     r = run_unit_cell(make_design(), cells=cells, mesh_mm=a.mesh, strain=a.strain, mu=a.mu, threads=a.threads,
-                      timeout_s=a.timeout)
-    out = {"mesh_mm": a.mesh, "mu": a.mu, "cells": a.cells, "wall_s": time.perf_counter() - t,
+                      timeout_s=a.timeout, hard=hard)
+    out = {"mesh_mm": a.mesh, "mu": a.mu, "cells": a.cells, "hard_E_MPa": a.hard_modulus, "wall_s": time.perf_counter() - t,
            "converged": r.converged, "message": r.message, "strain": r.strain.tolist(),
            "stress_MPa": r.stress_MPa.tolist(), "kinds": list(r.kinds),
            "centroid_strain": r.centroid_strain.tolist(), "centroids": r.centroids.tolist()}

@@ -35,6 +35,12 @@ ARC_DEG = 60.0
 HARD_PENALTY_FACTOR = 40.0
 #: weak grounding springs, N/mm (reference sheet: 1e-3 helps, costs nothing)
 SPRING_N_PER_MM = 1e-3
+#: frictionless decks: a spring (× E_hard T, N/mm) ties the y displacements of each real hard
+#: disc's two x-extreme boundary nodes together.  Without friction a disc's rotation is a
+#: zero-energy mode (the built-in model has no turn dof then); CalculiX's meshed discs drift in
+#: it — measured: ±55° with a 100 MPa disc, the ±60° contact arcs turning out of their contacts
+#: and the run stalling at ε ≈ −0.08 (docs/sim.md, "Deformable hard discs").
+ROTATION_SPRING = 0.1
 
 
 
@@ -60,7 +66,8 @@ def unit_cell_deck(design, *, cells: tuple[int, int] = (1, 1), mesh_mm: float = 
                    dialect: str = "calculix", strain: float | None = None, max_dt: float = 0.02,
                    margin: float = DEFAULT_CONTACT_MARGIN, arc_deg: float = ARC_DEG,
                    contact_stiffness: float | None = None, mu: float | None = None,
-                   hold: bool = True, contact: bool = True, soft=None, hard=None) -> Deck:
+                   hold: bool = True, contact: bool = True, soft=None, hard=None,
+                   restrain_rotation: bool | None = None) -> Deck:
     """Render the unit-cell deck of ``design``.
 
     ``strain`` (default the design's) is the final ε along θ, F̄app = I + ε n⊗n;
@@ -68,7 +75,9 @@ def unit_cell_deck(design, *, cells: tuple[int, int] = (1, 1), mesh_mm: float = 
     ``contact_stiffness`` the CalculiX linear penalty K in MPa/mm (default 10 E_soft / h; hard–hard
     pairs get ``HARD_PENALTY_FACTOR`` × K);
     ``mu`` the Coulomb coefficient (default: the particle–particle entry of the contact table);
-    ``contact=False`` drops every contact pair (only for tests that must see it fail).
+    ``contact=False`` drops every contact pair (only for tests that must see it fail);
+    ``restrain_rotation`` (default: when ``mu`` is 0) adds ``ROTATION_SPRING`` springs that
+    hold the real hard discs' rotation, a zero-energy mode without friction.
     """
     dialect = check_dialect(dialect)
     eps = design.strain if strain is None else float(strain)
@@ -149,7 +158,21 @@ def unit_cell_deck(design, *, cells: tuple[int, int] = (1, 1), mesh_mm: float = 
             for local in (d.centre_node, d.side_node):
                 eid += 1
                 srows.append(f"{eid}, {mesh.node_start[p.index] + local + 1}")
-        springs.append({"elset": f"E_GROUND{dof}", "dof": dof, "stiffness": fmt(SPRING_N_PER_MM), "rows": srows})
+        springs.append({"elset": f"E_GROUND{dof}", "type": "SPRING1", "dof": dof, "stiffness": fmt(SPRING_N_PER_MM),
+                        "rows": srows, "about": f"weak grounding springs ({fmt(SPRING_N_PER_MM)} N/mm): particles "
+                        "that touch nothing yet stay determinate"})
+    if restrain_rotation if restrain_rotation is not None else mu == 0:
+        k_rot = ROTATION_SPRING * _soft_modulus(hard) * design.thickness_mm
+        srows = []
+        for p in layout.real:
+            if p.kind != "S":
+                continue
+            d, start = mesh.discs[p.index], mesh.node_start[p.index] + 1
+            eid += 1
+            srows.append(f"{eid}, {start + int(np.argmax(d.nodes[:, 0]))}, {start + int(np.argmin(d.nodes[:, 0]))}")
+        springs.append({"elset": "E_TURN", "type": "SPRING2", "dof": "2, 2", "stiffness": fmt(k_rot), "rows": srows,
+                        "about": f"rotation springs ({fmt(k_rot)} N/mm): the y displacements of each hard disc's "
+                        "x-extreme nodes tied, so its frictionless rotation mode does not drift"})
 
     def gradient(e):
         return applied_gradient(design.theta_deg, e) - np.eye(2)
