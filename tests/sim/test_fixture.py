@@ -523,6 +523,46 @@ def test_no_friction_is_lagged_from_the_stress_free_start(monkeypatch):
     assert not any(rest for rest, _ in seen[lead:]) and seen[-1][1] > 0
 
 
+@pytest.mark.parametrize("args, word", [(("--hard-modulus", "nan"), "--hard-modulus"),
+                                        (("--hard-modulus", "-5"), "--hard-modulus"),
+                                        (("--specimen", "--hard-modulus", "100"), "--hard-modulus is for the unit cell")])
+def test_ccx_reference_refuses_a_bad_hard_modulus_before_running(tmp_path, args, word):
+    """benchmarks/ccx_reference.py: a NaN or negative --hard-modulus, or one with --specimen, is
+    refused by argparse (exit 2, the option named) before CalculiX runs; no result is written."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    out = tmp_path / "ref.json"
+    script = Path(__file__).resolve().parents[2] / "benchmarks" / "ccx_reference.py"
+    p = subprocess.run([sys.executable, str(script), *args, "-o", str(out)], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2, p.stderr
+    assert word in p.stderr and "Traceback" not in p.stderr and not out.exists()
+
+
+@pytest.mark.parametrize("bad", ["missing", "corrupt", "no-modulus", "other-mu"])
+def test_the_deformable_hard_benchmark_refuses_a_bad_reference_before_running(tmp_path, bad):
+    """benchmarks/bench_deformable_hard.py --ccx-hard: a missing or corrupt file, one without
+    hard_E_MPa, or one of another μ: argparse's exit 2 naming the file, nothing on stdout."""
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    path = tmp_path / f"{bad}.json"
+    doc = {"hard_E_MPa": 100.0, "mu": 0.0, "strain": [-0.1, -0.2], "stress_MPa": [-0.1, -0.2]}
+    if bad == "corrupt":
+        path.write_text("{not json")
+    elif bad == "no-modulus":
+        path.write_text(json.dumps({k: v for k, v in doc.items() if k != "hard_E_MPa"}))
+    elif bad == "other-mu":
+        path.write_text(json.dumps({**doc, "mu": 0.1}))
+    script = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_deformable_hard.py"
+    p = subprocess.run([sys.executable, str(script), "--ccx-hard", str(path)], capture_output=True, text=True,
+                       timeout=120)
+    assert p.returncode == 2 and path.name in p.stderr and "Traceback" not in p.stderr and p.stdout == ""
+
+
 @pytest.mark.parametrize("args, word", [(("--specimen", "--jitter", "0.1"), "--jitter"),
                                         (("--specimen", "--jitter", "nan"), "--jitter"),
                                         (("--specimen", "--jitter", "0.001", "--seed", "-1"), "--seed"),
