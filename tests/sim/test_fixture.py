@@ -525,7 +525,8 @@ def test_no_friction_is_lagged_from_the_stress_free_start(monkeypatch):
 
 @pytest.mark.parametrize("args, word", [(("--hard-modulus", "nan"), "--hard-modulus"),
                                         (("--hard-modulus", "-5"), "--hard-modulus"),
-                                        (("--specimen", "--hard-modulus", "100"), "--hard-modulus is for the unit cell")])
+                                        (("--specimen", "--hard-modulus", "100"), "are for the unit cell"),
+                                        (("--specimen", "--restrain-rotation"), "are for the unit cell")])
 def test_ccx_reference_refuses_a_bad_hard_modulus_before_running(tmp_path, args, word):
     """benchmarks/ccx_reference.py: a NaN or negative --hard-modulus, or one with --specimen, is
     refused by argparse (exit 2, the option named) before CalculiX runs; no result is written."""
