@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import time
 
 from granular_cli import one_blas_thread
@@ -131,18 +132,27 @@ def main() -> None:
 
 
 def _reference(ap, path: str, mu: float) -> dict:
-    """A ``ccx_reference.py --hard-modulus`` result, or argparse's one-line error (exit 2)."""
+    """A ``ccx_reference.py --hard-modulus`` result (strain and stress as float arrays), or
+    argparse's one-line error (exit 2) before anything runs."""
     try:
         with open(path, encoding="utf-8") as f:
             ref = json.load(f)
-        E, ok = float(ref["hard_E_MPa"]), len(ref["strain"]) == len(ref["stress_MPa"]) > 1
-    except (OSError, ValueError, KeyError, TypeError) as exc:
+        E, ref_mu = float(ref["hard_E_MPa"]), float(ref.get("mu", mu))
+        strain = np.asarray(ref["strain"], dtype=float)
+        stress = np.asarray(ref["stress_MPa"], dtype=float)
+        wall = float(ref.get("wall_s", float("nan")))
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
         ap.error(f"--ccx-hard {path}: not a ccx_reference.py --hard-modulus result ({exc})")
-    if not ok or not E > 0:
-        ap.error(f"--ccx-hard {path}: needs strain and stress_MPa of equal length and hard_E_MPa > 0")
-    if float(ref.get("mu", mu)) != mu:
-        ap.error(f"--ccx-hard {path}: its μ = {ref.get('mu')} is not --mu {mu:g}")
-    return ref
+    if not (strain.ndim == 1 and strain.shape == stress.shape and len(strain) > 1
+            and np.all(np.isfinite(strain)) and np.all(np.isfinite(stress))):
+        ap.error(f"--ccx-hard {path}: needs finite strain and stress_MPa arrays of equal length")
+    if not (math.isfinite(E) and E > 0):
+        ap.error(f"--ccx-hard {path}: hard_E_MPa = {E:g}; valid is a finite modulus > 0")
+    if not np.any((strain < 0) & (strain >= -0.2)):
+        ap.error(f"--ccx-hard {path}: no increment in ε ∈ [-0.2, 0) to compare over")
+    if ref_mu != mu:
+        ap.error(f"--ccx-hard {path}: its μ = {ref_mu:g} is not --mu {mu:g}")
+    return {**ref, "hard_E_MPa": E, "strain": strain, "stress_MPa": stress, "wall_s": wall}
 
 
 if __name__ == "__main__":

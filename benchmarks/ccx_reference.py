@@ -1,7 +1,7 @@
 """CalculiX reference run of the paper's unit cell (or its full specimen), written as JSON.
 
 Run:  python benchmarks/ccx_reference.py --mesh 0.6 --mu 0 [--cells 1x1] [--strain -0.2] [--threads 1]
-      [--hard-modulus E] [--restrain-rotation] -o RESULT.json
+      [--hard-modulus E] [--restrain-rotation | --free-rotation] -o RESULT.json
       python benchmarks/ccx_reference.py --specimen --mesh 2.5 --mu 0.1 --strain -0.2 [--threads 1] [--jitter 0.001 --seed 0] -o RESULT.json
 
 ``--specimen``: the 111-part specimen in its fixture (``run_full_specimen(make_specimen(make_design(),
@@ -43,16 +43,19 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0, help="the jitter's seed")
     ap.add_argument("--hard-modulus", type=float, default=None, help="unit cell: the hard discs are VeroWhite's "
                     "record with this Young's modulus, MPa (below 100x DM60's the built-in meshes them too)")
-    ap.add_argument("--restrain-rotation", action="store_true", help="unit cell with friction: hold the hard discs' "
-                    "rotation by the springs the frictionless deck has (unit_cell_deck(restrain_rotation=True))")
+    turn = ap.add_mutually_exclusive_group()
+    turn.add_argument("--restrain-rotation", action="store_true", help="unit cell with friction: hold the hard discs' "
+                      "rotation by the springs the frictionless deck has (unit_cell_deck(restrain_rotation=True))")
+    turn.add_argument("--free-rotation", action="store_true", help="unit cell without friction: leave out those "
+                      "springs (the decks before the twelfth session)")
     ap.add_argument("--timeout", type=float, default=3600.0, help="seconds")
     ap.add_argument("-o", "--output", required=True)
     a = ap.parse_args()
     if a.hard_modulus is not None and not (math.isfinite(a.hard_modulus) and a.hard_modulus > 0):
         ap.error(f"--hard-modulus {a.hard_modulus}: valid is a finite modulus > 0 MPa")
     if a.specimen:
-        if a.hard_modulus is not None or a.restrain_rotation:
-            ap.error("--hard-modulus and --restrain-rotation are for the unit cell")
+        if a.hard_modulus is not None or a.restrain_rotation or a.free_rotation:
+            ap.error("--hard-modulus, --restrain-rotation and --free-rotation are for the unit cell")
         if a.cells != "1x1":
             ap.error("--cells is for the unit cell; the specimen is the paper's 5x3")
         try:
@@ -70,10 +73,11 @@ def main() -> None:
     if a.hard_modulus is not None:
         vero = shipped_material("VeroWhite")
         hard = vero.model_copy(update={"name": f"VeroWhite-E{a.hard_modulus:g}", "E_MPa": a.hard_modulus})
+    restrain = True if a.restrain_rotation else False if a.free_rotation else a.mu == 0   # the deck's default
     r = run_unit_cell(make_design(), cells=cells, mesh_mm=a.mesh, strain=a.strain, mu=a.mu, threads=a.threads,
-                      timeout_s=a.timeout, hard=hard, restrain_rotation=True if a.restrain_rotation else None)
+                      timeout_s=a.timeout, hard=hard, restrain_rotation=restrain)
     out = {"mesh_mm": a.mesh, "mu": a.mu, "cells": a.cells, "hard_E_MPa": a.hard_modulus,
-           "restrain_rotation": a.restrain_rotation, "wall_s": time.perf_counter() - t,
+           "restrain_rotation": restrain, "wall_s": time.perf_counter() - t,
            "converged": r.converged, "message": r.message, "strain": r.strain.tolist(),
            "stress_MPa": r.stress_MPa.tolist(), "kinds": list(r.kinds),
            "centroid_strain": r.centroid_strain.tolist(), "centroids": r.centroids.tolist()}

@@ -39,8 +39,10 @@ SPRING_N_PER_MM = 1e-3
 #: disc's two x-extreme boundary nodes together.  Without friction a disc's rotation is a
 #: zero-energy mode (the built-in model has no turn dof then); CalculiX's meshed discs drift in
 #: it — measured: ±55° with a 100 MPa disc, the ±60° contact arcs turning out of their contacts
-#: and the run stalling at ε ≈ −0.08 (docs/sim.md, "Deformable hard discs").
-ROTATION_SPRING = 0.1
+#: and the run stalling at ε ≈ −0.08 (docs/sim.md, "Deformable hard discs").  0.01 let a 25 MPa
+#: disc turn by ~20° with a wrong σ_eng that ccx reported as converged; 0.03 held it; 0.1 and 1
+#: give the same σ_eng to 0.07 %: 1 keeps the margin wide.
+ROTATION_SPRING = 1.0
 
 
 

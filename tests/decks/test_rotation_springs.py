@@ -57,6 +57,8 @@ def test_a_frictionless_cell_ties_each_real_hard_disc_across_its_width(design, d
 
 def test_friction_or_a_request_decides_the_springs(design):
     assert _turn_springs(unit_cell_deck(design, mesh_mm=1.2, strain=-0.1, mu=0.1).text) is None
+    # μ left to the contact table (0.1): friction, so no springs
+    assert _turn_springs(unit_cell_deck(design, mesh_mm=1.2, strain=-0.1).text) is None
     assert _turn_springs(unit_cell_deck(design, mesh_mm=1.2, strain=-0.1, mu=0.0, restrain_rotation=False).text) is None
     forced = _turn_springs(unit_cell_deck(design, mesh_mm=1.2, strain=-0.1, mu=0.1, restrain_rotation=True).text)
     assert forced is not None and len(forced[0]) == 2
@@ -89,8 +91,8 @@ def _rotations_deg(deck_path):
 @pytest.mark.calculix
 @pytest.mark.skipif(shutil.which("ccx") is None, reason="ccx (calculix-ccx) is not installed")
 def test_a_frictionless_cell_with_a_compliant_hard_disc_runs_past_the_old_stall(design, tmp_path):
-    # 100 MPa (40:1 to DM60): without the springs this cell stalled at ε ≈ −0.08 (0.6 mm, and
-    # its discs had turned by up to 55°); with them it runs on, the discs barely turn, and the
+    # 100 MPa (40:1 to DM60): without the springs this 1.2 mm cell stopped at ε ≈ −0.064 … −0.07
+    # (its discs turned by up to 58°); with them it runs on, the discs barely turn, and the
     # stress keeps growing
     res = run_unit_cell(design, workdir=tmp_path, mesh_mm=1.2, strain=-0.1, mu=0.0, hard=_hard(100.0),
                         timeout_s=240)

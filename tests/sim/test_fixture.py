@@ -525,11 +525,14 @@ def test_no_friction_is_lagged_from_the_stress_free_start(monkeypatch):
 
 @pytest.mark.parametrize("args, word", [(("--hard-modulus", "nan"), "--hard-modulus"),
                                         (("--hard-modulus", "-5"), "--hard-modulus"),
+                                        (("--hard-modulus", "inf"), "--hard-modulus"),
                                         (("--specimen", "--hard-modulus", "100"), "are for the unit cell"),
-                                        (("--specimen", "--restrain-rotation"), "are for the unit cell")])
+                                        (("--specimen", "--restrain-rotation"), "are for the unit cell"),
+                                        (("--restrain-rotation", "--free-rotation"), "not allowed with")])
 def test_ccx_reference_refuses_a_bad_hard_modulus_before_running(tmp_path, args, word):
-    """benchmarks/ccx_reference.py: a NaN or negative --hard-modulus, or one with --specimen, is
-    refused by argparse (exit 2, the option named) before CalculiX runs; no result is written."""
+    """benchmarks/ccx_reference.py: a NaN, infinite or negative --hard-modulus, the unit-cell
+    options with --specimen, or both rotation options are refused by argparse (exit 2, the
+    option named) before CalculiX runs; no result is written."""
     import subprocess
     import sys
     from pathlib import Path
@@ -541,10 +544,12 @@ def test_ccx_reference_refuses_a_bad_hard_modulus_before_running(tmp_path, args,
     assert word in p.stderr and "Traceback" not in p.stderr and not out.exists()
 
 
-@pytest.mark.parametrize("bad", ["missing", "corrupt", "no-modulus", "other-mu"])
+@pytest.mark.parametrize("bad", ["missing", "corrupt", "no-modulus", "other-mu", "bad-mu", "infinite-modulus",
+                                 "text-strain", "unequal", "out-of-range", "a-list"])
 def test_the_deformable_hard_benchmark_refuses_a_bad_reference_before_running(tmp_path, bad):
     """benchmarks/bench_deformable_hard.py --ccx-hard: a missing or corrupt file, one without
-    hard_E_MPa, or one of another μ: argparse's exit 2 naming the file, nothing on stdout."""
+    hard_E_MPa or with an infinite one, of another or a malformed μ, with non-numeric, unequal
+    or out-of-range strains, or a list: argparse's exit 2 naming the file, nothing on stdout."""
     import json
     import subprocess
     import sys
@@ -558,6 +563,18 @@ def test_the_deformable_hard_benchmark_refuses_a_bad_reference_before_running(tm
         path.write_text(json.dumps({k: v for k, v in doc.items() if k != "hard_E_MPa"}))
     elif bad == "other-mu":
         path.write_text(json.dumps({**doc, "mu": 0.1}))
+    elif bad == "bad-mu":
+        path.write_text(json.dumps({**doc, "mu": "abc"}))
+    elif bad == "infinite-modulus":
+        path.write_text(json.dumps({**doc, "hard_E_MPa": "inf"}))
+    elif bad == "text-strain":
+        path.write_text(json.dumps({**doc, "strain": ["a", "b"]}))
+    elif bad == "unequal":
+        path.write_text(json.dumps({**doc, "strain": [-0.1, -0.2, -0.3]}))
+    elif bad == "out-of-range":
+        path.write_text(json.dumps({**doc, "strain": [-0.3, -0.4]}))
+    elif bad == "a-list":
+        path.write_text(json.dumps([doc]))
     script = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_deformable_hard.py"
     p = subprocess.run([sys.executable, str(script), "--ccx-hard", str(path)], capture_output=True, text=True,
                        timeout=120)
