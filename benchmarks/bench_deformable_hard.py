@@ -1,7 +1,7 @@
 """Effect deformable-hard: meshed hard discs against rigid ones, and what they cost.
 
 Run:  python benchmarks/bench_deformable_hard.py [--mu 0] [--rings 8] [--moduli 25,100,250,2000]
-      [--ccx VEROWHITE.json] [--ccx-hard E100.json ...] [--johnson]
+      [--ccx VEROWHITE.json] [--ccx-hard E100.json ... [--plot FILE]] [--johnson]
 
 1. The paper's unit cell (DM60 with VeroWhite, χ = 0.4, θ = 30°) to ε = −0.2 with rigid hard
    discs and with them meshed (``hard_particles = "deformable"``): wall time
@@ -27,6 +27,7 @@ import argparse
 import json
 import math
 import time
+from pathlib import Path
 
 from granular_cli import one_blas_thread
 
@@ -35,6 +36,9 @@ one_blas_thread()
 import numpy as np  # noqa: E402
 
 from granular_cli.documents import DiscDoc, Scene, SceneLoading, SceneResolution  # noqa: E402
+from granular_cli.errors import OutputError  # noqa: E402
+from granular_cli.figures import save_figure  # noqa: E402
+from granular_cli.files import check_writable  # noqa: E402
 from granular_cli.geometry.design import make_design  # noqa: E402
 from granular_cli.materials import shipped_material  # noqa: E402
 from granular_cli.sim import scene_from_design, simulate  # noqa: E402
@@ -42,6 +46,7 @@ from granular_cli.sim.accuracy import line_contact_force, relative_rms  # noqa: 
 from granular_cli.sim.scene import scene_material  # noqa: E402
 
 SOFT, VERO = shipped_material("DM60"), shipped_material("VeroWhite")
+SOFT_E0 = 2.485            # DM60's small-strain Young's modulus, MPa (the ratios' denominator)
 MARKS = (-0.05, -0.1, -0.15, -0.2)
 
 
@@ -95,9 +100,21 @@ def main() -> None:
     ap.add_argument("--ccx", default=None, help="a ccx_reference.py unit-cell result of the same μ")
     ap.add_argument("--ccx-hard", action="append", default=[], metavar="JSON",
                     help="a ccx_reference.py --hard-modulus E result of the same μ (repeatable)")
+    ap.add_argument("--plot", default=None, metavar="FILE",
+                    help="with --ccx-hard: σ_eng(ε) of each modulus, built-in against CalculiX (.png, .svg or .pdf)")
     ap.add_argument("--johnson", action="store_true")
     a = ap.parse_args()
     refs = [_reference(ap, path, a.mu) for path in a.ccx_hard]
+    if a.plot is not None:
+        if not refs:
+            ap.error("--plot needs at least one --ccx-hard result")
+        if Path(a.plot).suffix.lower() not in (".png", ".svg", ".pdf"):
+            ap.error(f"--plot {a.plot}: valid is a .png, .svg or .pdf file name")
+        try:
+            check_writable(Path(a.plot), force=True)
+        except OutputError as exc:
+            ap.error(f"--plot: {exc}")
+    curves = []
     print(f"paper unit cell to ε = −0.2, μ = {a.mu:g}, {a.rings} rings; σ_eng MPa at ε = "
           + ", ".join(f"{e:g}" for e in MARKS))
     t_rigid, rigid = _timed(_cell(VERO, a.mu, a.rings))
@@ -114,7 +131,7 @@ def main() -> None:
             print(f"  {name} against CalculiX {ref.get('mesh_mm')} mm (μ = {ref.get('mu')}): RMS {100 * err:.1f} %")
     for E in (float(v) for v in a.moduli.split(",")):
         dt, r = _timed(_cell(_hard(E), a.mu, a.rings))
-        print(_line(f"E_hard = {E:g} MPa ({E / 2.485:.0f}:1) {'meshed' if r.layout.hard_bodies else 'rigid'}", dt, r))
+        print(_line(f"E_hard = {E:g} MPa ({E / SOFT_E0:.0f}:1) {'meshed' if r.layout.hard_bodies else 'rigid'}", dt, r))
         if r.layout.hard_bodies:              # the hard discs' compliance alone: against meshed VeroWhite
             print(f"  σ_eng(−0.2) against meshed VeroWhite (same discretisation): "
                   f"{100 * (r.stress_MPa[-1] / meshed.stress_MPa[-1] - 1):+.1f} %")
@@ -127,8 +144,36 @@ def main() -> None:
               + " ".join(f"{float(np.interp(e, ref['strain'][::-1], ref['stress_MPa'][::-1])):8.4f}" for e in MARKS)
               + f"  converged {ref.get('converged')}")
         print(f"  against CalculiX ({path}): RMS {100 * err:.1f} %")
+        curves.append((E, r, ref, err))
+    if a.plot is not None:
+        save_figure(_comparison_figure(curves, a.mu, a.rings), a.plot, force=True)
+        print(f"plot -> {a.plot}")
     if a.johnson:
         johnson()
+
+
+def _comparison_figure(curves, mu: float, rings: int):
+    """σ_eng(ε) per hard modulus: the built-in (solid) against CalculiX (dashed), one colour each."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for k, (E, r, ref, err) in enumerate(sorted(curves, key=lambda c: -c[0])):
+        colour = f"C{k}"
+        ax.plot(-r.strain, -r.stress_MPa, color=colour, lw=1.8,
+                label=f"E_hard = {E:g} MPa ({E / SOFT_E0:.0f}:1): built-in, RMS {100 * err:.1f} %")
+        ax.plot(-ref["strain"], -ref["stress_MPa"], color=colour, lw=1.2, ls="--",
+                label=f"E_hard = {E:g} MPa: CalculiX {ref.get('mesh_mm')} mm")
+    ax.set_xlabel("compression −ε along θ")
+    ax.set_ylabel("−σ_eng, MPa")
+    ax.set_xlim(0.0, 0.2)
+    ax.set_ylim(bottom=0.0)
+    ax.set_title(f"paper's unit cell, DM60 with meshed hard discs, μ = {mu:g}, {rings} rings", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left")
+    return fig
 
 
 def _reference(ap, path: str, mu: float) -> dict:

@@ -581,6 +581,27 @@ def test_the_deformable_hard_benchmark_refuses_a_bad_reference_before_running(tm
     assert p.returncode == 2 and path.name in p.stderr and "Traceback" not in p.stderr and p.stdout == ""
 
 
+@pytest.mark.parametrize("bad", ["suffix", "no-reference", "folder"])
+def test_the_deformable_hard_benchmark_refuses_a_bad_plot_before_running(tmp_path, bad):
+    """benchmarks/bench_deformable_hard.py --plot: an unknown suffix, no --ccx-hard to plot, or an
+    unwritable place: argparse's exit 2 naming --plot, nothing on stdout, no file."""
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    ref = tmp_path / "e100.json"
+    ref.write_text(json.dumps({"hard_E_MPa": 100.0, "mu": 0.0, "strain": [-0.1, -0.2], "stress_MPa": [-0.1, -0.2]}))
+    (tmp_path / "file").write_text("")
+    plot = {"suffix": tmp_path / "curves.jpg", "no-reference": tmp_path / "curves.png",
+            "folder": tmp_path / "file" / "curves.png"}[bad]
+    args = ["--plot", str(plot)] + ([] if bad == "no-reference" else ["--ccx-hard", str(ref)])
+    script = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_deformable_hard.py"
+    p = subprocess.run([sys.executable, str(script), *args], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and "--plot" in p.stderr and "Traceback" not in p.stderr and p.stdout == ""
+    assert not plot.exists()
+
+
 @pytest.mark.parametrize("args, word", [(("--specimen", "--jitter", "0.1"), "--jitter"),
                                         (("--specimen", "--jitter", "nan"), "--jitter"),
                                         (("--specimen", "--jitter", "0.001", "--seed", "-1"), "--seed"),
