@@ -104,7 +104,14 @@ def main() -> None:
                     help="with --ccx-hard: σ_eng(ε) of each modulus, built-in against CalculiX (.png, .svg or .pdf)")
     ap.add_argument("--johnson", action="store_true")
     a = ap.parse_args()
-    refs = [_reference(ap, path, a.mu) for path in a.ccx_hard]
+    refs = [_reference(ap, "--ccx-hard", path, a.mu) for path in a.ccx_hard]
+    vero_ref = None if a.ccx is None else _reference(ap, "--ccx", a.ccx, a.mu, modulus=False)
+    try:
+        moduli = [float(v) for v in a.moduli.split(",")]
+    except ValueError:
+        moduli = []
+    if not moduli or not all(math.isfinite(E) and E > 0 for E in moduli):
+        ap.error(f"--moduli {a.moduli!r}: valid is a comma-separated list of moduli > 0, MPa")
     if a.plot is not None:
         if not refs:
             ap.error("--plot needs at least one --ccx-hard result")
@@ -114,7 +121,15 @@ def main() -> None:
             check_writable(Path(a.plot), force=True)
         except OutputError as exc:
             ap.error(f"--plot: {exc}")
-    curves = []
+    curves, runs = [], {}
+
+    def run_at(E):
+        """The cell with VeroWhite's record at E MPa, run once per modulus (--moduli and
+        --ccx-hard may name the same one)."""
+        if E not in runs:
+            runs[E] = _timed(_cell(_hard(E), a.mu, a.rings))
+        return runs[E]
+
     print(f"paper unit cell to ε = −0.2, μ = {a.mu:g}, {a.rings} rings; σ_eng MPa at ε = "
           + ", ".join(f"{e:g}" for e in MARKS))
     t_rigid, rigid = _timed(_cell(VERO, a.mu, a.rings))
@@ -123,21 +138,20 @@ def main() -> None:
     print(_line("VeroWhite meshed", t_mesh, meshed))
     print(f"  meshed against rigid: RMS difference {100 * relative_rms(meshed.strain, meshed.stress_MPa, rigid.strain, rigid.stress_MPa):.1f} %, "
           f"time {t_mesh / t_rigid:.1f}x")
-    if a.ccx:
-        with open(a.ccx, encoding="utf-8") as f:
-            ref = json.load(f)
+    if vero_ref is not None:
         for name, r in (("rigid", rigid), ("meshed", meshed)):
-            err = relative_rms(r.strain, r.stress_MPa, ref["strain"], ref["stress_MPa"])
-            print(f"  {name} against CalculiX {ref.get('mesh_mm')} mm (μ = {ref.get('mu')}): RMS {100 * err:.1f} %")
-    for E in (float(v) for v in a.moduli.split(",")):
-        dt, r = _timed(_cell(_hard(E), a.mu, a.rings))
+            err = relative_rms(r.strain, r.stress_MPa, vero_ref["strain"], vero_ref["stress_MPa"])
+            print(f"  {name} against CalculiX {vero_ref.get('mesh_mm')} mm (μ = {vero_ref.get('mu')}): "
+                  f"RMS {100 * err:.1f} %")
+    for E in moduli:
+        dt, r = run_at(E)
         print(_line(f"E_hard = {E:g} MPa ({E / SOFT_E0:.0f}:1) {'meshed' if r.layout.hard_bodies else 'rigid'}", dt, r))
         if r.layout.hard_bodies:              # the hard discs' compliance alone: against meshed VeroWhite
             print(f"  σ_eng(−0.2) against meshed VeroWhite (same discretisation): "
                   f"{100 * (r.stress_MPa[-1] / meshed.stress_MPa[-1] - 1):+.1f} %")
     for path, ref in zip(a.ccx_hard, refs):
-        E = float(ref["hard_E_MPa"])
-        dt, r = _timed(_cell(_hard(E), a.mu, a.rings))
+        E = ref["hard_E_MPa"]
+        dt, r = run_at(E)
         err = relative_rms(r.strain, r.stress_MPa, ref["strain"], ref["stress_MPa"])
         print(_line(f"E_hard = {E:g} MPa {'meshed' if r.layout.hard_bodies else 'rigid'}", dt, r))
         print(f"{'  CalculiX ' + str(ref.get('mesh_mm')) + ' mm':<28} {ref['wall_s']:6.2f} s {'':20}σ_eng "
@@ -176,28 +190,29 @@ def _comparison_figure(curves, mu: float, rings: int):
     return fig
 
 
-def _reference(ap, path: str, mu: float) -> dict:
-    """A ``ccx_reference.py --hard-modulus`` result (strain and stress as float arrays), or
-    argparse's one-line error (exit 2) before anything runs."""
+def _reference(ap, option: str, path: str, mu: float, modulus: bool = True) -> dict:
+    """A ``ccx_reference.py`` unit-cell result (``modulus``: one run with ``--hard-modulus``;
+    strain and stress as float arrays), or argparse's one-line error naming ``option`` (exit 2)
+    before anything runs."""
     try:
         with open(path, encoding="utf-8") as f:
             ref = json.load(f)
-        E, ref_mu = float(ref["hard_E_MPa"]), float(ref.get("mu", mu))
+        E, ref_mu = float(ref["hard_E_MPa"]) if modulus else 1.0, float(ref.get("mu", mu))
         strain = np.asarray(ref["strain"], dtype=float)
         stress = np.asarray(ref["stress_MPa"], dtype=float)
         wall = float(ref.get("wall_s", float("nan")))
     except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
-        ap.error(f"--ccx-hard {path}: not a ccx_reference.py --hard-modulus result ({exc})")
+        ap.error(f"{option} {path}: not a ccx_reference.py{' --hard-modulus' if modulus else ''} result ({exc})")
     if not (strain.ndim == 1 and strain.shape == stress.shape and len(strain) > 1
             and np.all(np.isfinite(strain)) and np.all(np.isfinite(stress))):
-        ap.error(f"--ccx-hard {path}: needs finite strain and stress_MPa arrays of equal length")
+        ap.error(f"{option} {path}: needs finite strain and stress_MPa arrays of equal length")
     if not (math.isfinite(E) and E > 0):
-        ap.error(f"--ccx-hard {path}: hard_E_MPa = {E:g}; valid is a finite modulus > 0")
+        ap.error(f"{option} {path}: hard_E_MPa = {E:g}; valid is a finite modulus > 0")
     if not np.any((strain < 0) & (strain >= -0.2)):
-        ap.error(f"--ccx-hard {path}: no increment in ε ∈ [-0.2, 0) to compare over")
+        ap.error(f"{option} {path}: no increment in ε ∈ [-0.2, 0) to compare over")
     if ref_mu != mu:
-        ap.error(f"--ccx-hard {path}: its μ = {ref_mu:g} is not --mu {mu:g}")
-    return {**ref, "hard_E_MPa": E, "strain": strain, "stress_MPa": stress, "wall_s": wall}
+        ap.error(f"{option} {path}: its μ = {ref_mu:g} is not --mu {mu:g}")
+    return {**ref, **({"hard_E_MPa": E} if modulus else {}), "strain": strain, "stress_MPa": stress, "wall_s": wall}
 
 
 if __name__ == "__main__":

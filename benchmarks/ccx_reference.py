@@ -24,6 +24,7 @@ import math
 import time
 
 from granular_cli.decks import run_unit_cell
+from granular_cli.decks.unit_cell import restrains_rotation
 from granular_cli.errors import InputError
 from granular_cli.fabrication import check_jitter
 from granular_cli.geometry.design import make_design
@@ -73,7 +74,7 @@ def main() -> None:
     if a.hard_modulus is not None:
         vero = shipped_material("VeroWhite")
         hard = vero.model_copy(update={"name": f"VeroWhite-E{a.hard_modulus:g}", "E_MPa": a.hard_modulus})
-    restrain = True if a.restrain_rotation else False if a.free_rotation else a.mu == 0   # the deck's default
+    restrain = restrains_rotation(a.mu, True if a.restrain_rotation else False if a.free_rotation else None)
     r = run_unit_cell(make_design(), cells=cells, mesh_mm=a.mesh, strain=a.strain, mu=a.mu, threads=a.threads,
                       timeout_s=a.timeout, hard=hard, restrain_rotation=restrain)
     out = {"mesh_mm": a.mesh, "mu": a.mu, "cells": a.cells, "hard_E_MPa": a.hard_modulus,

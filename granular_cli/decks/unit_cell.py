@@ -22,7 +22,7 @@ from .layout import DEFAULT_CONTACT_MARGIN, unit_cell_layout
 from .mesh import DEFAULT_MESH_MM, mesh_particles
 from .periodic_bc import equation_terms, ghost_ties, set_name
 
-__all__ = ["unit_cell_deck", "HOLD_STRAIN", "GHOST_SCALE", "ARC_DEG"]
+__all__ = ["unit_cell_deck", "restrains_rotation", "HOLD_STRAIN", "GHOST_SCALE", "ARC_DEG", "ROTATION_SPRING"]
 
 #: first, holding step: ε of the affine hold (reference sheet: ≈ −0.003 closes the contacts)
 HOLD_STRAIN = 0.003
@@ -43,6 +43,11 @@ SPRING_N_PER_MM = 1e-3
 #: disc turn by ~20° with a wrong σ_eng that ccx reported as converged; 0.03 held it; 0.1 and 1
 #: give the same σ_eng to 0.07 %: 1 keeps the margin wide.
 ROTATION_SPRING = 1.0
+
+
+def restrains_rotation(mu: float, restrain_rotation: bool | None = None) -> bool:
+    """Whether the unit-cell deck holds its hard discs' rotation: as asked, else when μ = 0."""
+    return restrain_rotation if restrain_rotation is not None else mu == 0
 
 
 
@@ -163,7 +168,7 @@ def unit_cell_deck(design, *, cells: tuple[int, int] = (1, 1), mesh_mm: float = 
         springs.append({"elset": f"E_GROUND{dof}", "type": "SPRING1", "dof": dof, "stiffness": fmt(SPRING_N_PER_MM),
                         "rows": srows, "about": f"weak grounding springs ({fmt(SPRING_N_PER_MM)} N/mm): particles "
                         "that touch nothing yet stay determinate"})
-    if restrain_rotation if restrain_rotation is not None else mu == 0:
+    if restrains_rotation(mu, restrain_rotation):
         k_rot = ROTATION_SPRING * _soft_modulus(hard) * design.thickness_mm
         srows = []
         for p in layout.real:

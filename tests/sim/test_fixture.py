@@ -581,6 +581,25 @@ def test_the_deformable_hard_benchmark_refuses_a_bad_reference_before_running(tm
     assert p.returncode == 2 and path.name in p.stderr and "Traceback" not in p.stderr and p.stdout == ""
 
 
+@pytest.mark.parametrize("args, word", [(["--ccx", "CORRUPT"], "--ccx"), (["--ccx", "OTHER_MU"], "--ccx"),
+                                        (["--moduli", "100,x"], "--moduli"), (["--moduli", "-5"], "--moduli")])
+def test_the_deformable_hard_benchmark_refuses_a_bad_vero_reference_or_moduli(tmp_path, args, word):
+    """benchmarks/bench_deformable_hard.py: --ccx (VeroWhite's CalculiX result) is checked as
+    --ccx-hard is, and --moduli must be moduli > 0: argparse's exit 2 naming the option."""
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    (tmp_path / "corrupt.json").write_text("{not json")
+    (tmp_path / "other.json").write_text(json.dumps({"mu": 0.1, "strain": [-0.1, -0.2], "stress_MPa": [-0.1, -0.2]}))
+    args = [{"CORRUPT": str(tmp_path / "corrupt.json"), "OTHER_MU": str(tmp_path / "other.json")}.get(v, v)
+            for v in args]
+    script = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_deformable_hard.py"
+    p = subprocess.run([sys.executable, str(script), *args], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and word in p.stderr and "Traceback" not in p.stderr and p.stdout == ""
+
+
 @pytest.mark.parametrize("bad", ["suffix", "no-reference", "folder"])
 def test_the_deformable_hard_benchmark_refuses_a_bad_plot_before_running(tmp_path, bad):
     """benchmarks/bench_deformable_hard.py --plot: an unknown suffix, no --ccx-hard to plot, or an
