@@ -638,3 +638,37 @@ def test_ccx_reference_refuses_a_bad_jitter_before_running(tmp_path, args, word)
     p = subprocess.run([sys.executable, str(script), *args, "-o", str(out)], capture_output=True, text=True, timeout=120)
     assert p.returncode == 2, p.stderr
     assert word in p.stderr and "Traceback" not in p.stderr and not out.exists()
+
+
+@pytest.mark.parametrize("args, word", [(("--mu", "nan"), "--mu nan"), (("--strain", "0.1"), "--strain 0.1"),
+                                        (("--rings", "1"), "--rings 1"), (("--d-strain", "0"), "--d-strain 0.0")])
+def test_the_iterations_diagnostic_refuses_bad_input(args, word):
+    """benchmarks/iterations.py: a NaN μ, a tensile strain, one ring or a zero increment: one
+    line on stderr naming the value, exit 2, before any run."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[2] / "benchmarks" / "iterations.py"
+    p = subprocess.run([sys.executable, str(script), *args], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and p.stdout == ""
+    assert word in p.stderr and "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1
+
+
+def test_the_iterations_diagnostic_accounts_for_every_iteration():
+    """benchmarks/iterations.py on a short specimen run (3 rings to −0.02, one increment): the
+    iterations its per-solve table sums to are the run's own, and every step is accounted for."""
+    import re
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[2] / "benchmarks" / "iterations.py"
+    p = subprocess.run([sys.executable, str(script), "--strain", "-0.02", "--rings", "3"], capture_output=True,
+                       text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    run = int(re.search(r"-0\.02: (\d+) iterations", p.stdout).group(1))
+    rows = [line.split() for line in p.stdout.splitlines() if re.match(r"\s+\d+\s+\d+\s", line)]
+    total = int(re.search(r"all: (\d+) iterations", p.stdout).group(1))
+    assert run > 0 and sum(int(r[1]) for r in rows) == total == run
+    assert all(0.0 <= float(r[2]) <= 1.0 and float(r[3]) >= 1.0 for r in rows)
