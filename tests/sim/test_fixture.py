@@ -668,7 +668,24 @@ def test_the_iterations_diagnostic_accounts_for_every_iteration():
                        text=True, timeout=300)
     assert p.returncode == 0, p.stderr
     run = int(re.search(r"-0\.02: (\d+) iterations", p.stdout).group(1))
-    rows = [line.split() for line in p.stdout.splitlines() if re.match(r"\s+\d+\s+\d+\s", line)]
+    rows = [line.split() for line in p.stdout.splitlines() if re.match(r"\s+\d+\s+-\d\.\d+\s", line)]
     total = int(re.search(r"all: (\d+) iterations", p.stdout).group(1))
-    assert run > 0 and sum(int(r[1]) for r in rows) == total == run
-    assert all(0.0 <= float(r[2]) <= 1.0 and float(r[3]) >= 1.0 for r in rows)
+    assert run > 0 and sum(int(r[2]) for r in rows) == total == run
+    assert all(0.0 <= float(r[3]) <= 1.0 and float(r[4]) >= 1.0 for r in rows)
+
+
+def test_the_iterations_diagnostic_refuses_a_reference_without_centroids(tmp_path):
+    """benchmarks/iterations.py --ccx: a CalculiX result without its parts' centroids (an older
+    file) cannot be compared for flow: refused in one line, exit 2, before the run."""
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    ref = tmp_path / "old.json"
+    ref.write_text(json.dumps({"model": "full", "strain": [-0.011, -0.02], "stress_MPa": [-0.001, -0.002],
+                               "wall_s": 1.0, "hold_strain": -0.01}))
+    script = Path(__file__).resolve().parents[2] / "benchmarks" / "iterations.py"
+    p = subprocess.run([sys.executable, str(script), "--ccx", str(ref)], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and p.stdout == ""
+    assert "no parts' centroids" in p.stderr and "Traceback" not in p.stderr
