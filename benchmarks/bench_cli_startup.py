@@ -4,9 +4,9 @@ Run:  python benchmarks/bench_cli_startup.py [runs]
 Prints the median, min and max wall time of whole-process runs (time.perf_counter).
 """
 
+import argparse
 import statistics
 import subprocess
-import sys
 import time
 
 
@@ -22,4 +22,9 @@ def main(runs: int = 15) -> None:
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 15)
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("runs", nargs="?", type=int, default=15, help="whole-process runs per command (default 15)")
+    a = ap.parse_args()
+    if a.runs < 1:
+        ap.error(f"runs {a.runs}: must be at least 1")
+    main(a.runs)

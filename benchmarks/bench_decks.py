@@ -29,6 +29,9 @@ def test_deck_writing(benchmark):
 
 
 if __name__ == "__main__":
+    import argparse
+
+    argparse.ArgumentParser(description=__doc__.splitlines()[0]).parse_args()     # --help, and no stray arguments
     dt, stats = bench_deck_writing()
     print(f"5x5 cell deck at 0.6 mm: {dt:.2f} s, {stats}")
     if shutil.which("ccx"):

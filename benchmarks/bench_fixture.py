@@ -196,7 +196,7 @@ def _against_ccx(ref: dict, r, wall: float) -> None:
     the held part centres carry load) that both runs reached, RMS difference / RMS of
     CalculiX's (sim.accuracy), and the ratio of the wall times (each its whole run)."""
     from granular_cli.decks.cell_result import stress_at
-    from granular_cli.sim.accuracy import relative_rms
+    from granular_cli.sim.accuracy import difference_shares, relative_rms
 
     e, s = ref["strain"], ref["stress"]
     ours_e, ours_s = _loading_branch(r.strain, r.stress_MPa)
@@ -205,6 +205,10 @@ def _against_ccx(ref: dict, r, wall: float) -> None:
     print(f"CalculiX {ref['mesh_mm']} mm, μ = {ref['mu']}: {ref['wall_s']:.0f} s, converged {ref['converged']}, "
           f"to ε = {e.min():.3f}; RMS difference of σ_eng over ε ∈ [{lo:.3f}, {ref['hold']:g}) {100 * err:.1f} %; "
           f"CalculiX / built-in wall time {ref['wall_s'] / wall:.1f}×")
+    edges = [x for x in (0.0, -0.06, -0.12, -0.2) if x > lo + 1e-9] + [lo]
+    shares = difference_shares(ours_e, ours_s, e, s, edges, lo=lo)
+    print("  share of the squared difference: " + ", ".join(
+        f"ε {a:g} … {b:.3g}: {100 * w:.0f} %" for a, b, w in zip(edges[:-1], edges[1:], shares)))
     for eps in (-0.03, -0.05, -0.1, -0.15, -0.2):         # both branches have decreasing strain
         if eps >= lo - 1e-9:
             print(f"  σ_eng at ε = {eps:g}: CalculiX {stress_at(e, s, eps):.4f}, "

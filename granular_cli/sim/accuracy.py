@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["FIXTURE_LEVELS", "LEVELS", "Level", "line_contact_force", "relative_rms", "run_fixture_levels",
-           "run_levels"]
+__all__ = ["FIXTURE_LEVELS", "LEVELS", "Level", "difference_shares", "line_contact_force", "relative_rms",
+           "run_fixture_levels", "run_levels"]
 
 #: (mesh rings per soft disc, strain increment), coarse to fine
 LEVELS: tuple[tuple[int, float], ...] = ((4, 0.02), (6, 0.02), (8, 0.02), (8, 0.01), (12, 0.01), (16, 0.005))
@@ -69,6 +69,30 @@ def relative_rms(strain, stress, ref_strain, ref_stress, lo: float = -0.2) -> fl
         raise ValueError(f"the reference has no increment in [{lo}, 0)")
     ours = np.interp(ref_strain[sel], e[order], s[order])
     return float(np.sqrt(np.mean((ours - ref_stress[sel]) ** 2)) / np.sqrt(np.mean(ref_stress[sel] ** 2)))
+
+
+def difference_shares(strain, stress, ref_strain, ref_stress, edges, lo: float = -0.2) -> np.ndarray:
+    """Where ``relative_rms``'s difference lies: the share of Σ(σ − σ_ref)² over the reference
+    increments in [lo, 0) that falls in each strain window [edges[k + 1], edges[k]) (``edges``
+    decreasing from 0, e.g. (0, −0.06, −0.12, −0.2); the last window is closed at lo).  The
+    shares of windows that cover [lo, 0) sum to 1; all are 0 when the curves agree."""
+    e = np.concatenate([[0.0], np.asarray(strain, float)])
+    s = np.concatenate([[0.0], np.asarray(stress, float)])
+    order = np.argsort(e)
+    ref_strain, ref_stress = np.asarray(ref_strain, float), np.asarray(ref_stress, float)
+    sel = (ref_strain >= lo - 1e-9) & (ref_strain < 0)
+    if not sel.any():
+        raise ValueError(f"the reference has no increment in [{lo}, 0)")
+    es = ref_strain[sel]
+    d2 = (np.interp(es, e[order], s[order]) - ref_stress[sel]) ** 2
+    edges = np.asarray(edges, float)
+    out = np.zeros(len(edges) - 1)
+    for k in range(len(out)):
+        last = k == len(out) - 1
+        w = (es < edges[k]) & ((es >= edges[k + 1] - 1e-9) if last else (es >= edges[k + 1]))
+        out[k] = d2[w].sum()
+    total = d2.sum()
+    return out / total if total > 0 else out
 
 
 def run_levels(design, soft, hard, *, strain: float = -0.2, mu: float = 0.0, levels=LEVELS,

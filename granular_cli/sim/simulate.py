@@ -397,7 +397,7 @@ def _no_load_note(strain, stress, G0: float) -> str | None:
     return (f"the specimen carried no load (|σ_eng| < {NO_LOAD_FRACTION * G0:.1e} MPa) at {int(idle.sum())} of "
             f"{len(e)} increments, ε = {e[idle].max():.3f} … {e[idle].min():.3f}: its packing rearranges there as a "
             "mechanism at no load; on the paper's specimen CalculiX's carries load from the start, and this "
-            "is most of the difference between the two (docs/sim.md, tenth session)")
+            "is most of the difference between the two (docs/sim.md, \"Not done (fixture)\")")
 
 
 def _matcher(scene: Scene, layout: Layout, space, goal):

@@ -4,8 +4,10 @@ import json
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from granular_cli.sim.accuracy import relative_rms
+from granular_cli.sim.accuracy import difference_shares, relative_rms
 from tests.conftest import run_cli
 
 EPS = -np.linspace(0.01, 0.2, 20)
@@ -102,3 +104,23 @@ def test_fixture_levels_parse_rings_and_friction_passes():
     for bad, mu in (("4:1", 0.0), ("4:6", 0.1), ("17", 0.1), ("4:1:2", 0.1), ("", 0.1), ("a", 0.1)):
         with pytest.raises(InputError, match="--rings"):
             parse_fixture_levels(bad, mu)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 10_000), split=st.floats(-0.18, -0.02))
+def test_difference_shares_sum_to_one_and_find_where_the_curves_differ(seed, split):
+    """``difference_shares``: windows covering [lo, 0) take shares summing to 1 (to rounding,
+    1e-12); a curve that differs from the reference only at strains beyond ``split`` puts none
+    of its difference in the window before it; identical curves share nothing (exactly: the
+    curves are sampled at the reference's own strains, so the interpolation adds no error)."""
+    rng = np.random.default_rng(seed)
+    ref_e = -np.sort(rng.uniform(0.001, 0.2, 40))[::-1]
+    ref_s = 2.0 * ref_e + 5.0 * ref_e ** 3
+    ours_e, ours_s = ref_e.copy(), ref_s.copy()       # at the reference's strains: interpolation is exact
+    edges = (0.0, split, -0.2)
+    assert np.all(difference_shares(ours_e, ours_s, ref_e, ref_s, edges) < 1e-20)
+    bumped = ours_s - np.where(ours_e < split, rng.uniform(0.01, 0.1), 0.0)
+    shares = difference_shares(ours_e, bumped, ref_e, ref_s, edges)
+    if np.any(ref_e < split):
+        assert abs(shares.sum() - 1.0) < 1e-12
+        assert shares[0] == 0.0 and shares[1] > 0.99
