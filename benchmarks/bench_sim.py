@@ -31,11 +31,13 @@ from granular_cli.documents import SceneResolution  # noqa: E402
 from granular_cli.geometry.design import make_design  # noqa: E402
 from granular_cli.materials import shipped_material  # noqa: E402
 from granular_cli.sim import scene_from_design, simulate  # noqa: E402
+from granular_cli.sim.scene import default_d_strain  # noqa: E402
 
 SOFT, HARD = shipped_material("DM60"), shipped_material("VeroWhite")
 
 
-def _scene(cells, strain, rings=8, d_strain=0.01, mu=0.0, perturbation=None):
+def _scene(cells, strain, rings=8, d_strain=None, mu=0.0, perturbation=None):
+    """The paper's scene; ``d_strain`` None: the scene's default (``default_d_strain``)."""
     sc = scene_from_design(make_design(), SOFT, HARD, cells=cells, strain=strain, d_strain=d_strain, mu=mu,
                            resolution=SceneResolution(rings=rings))
     return sc if perturbation is None else sc.model_copy(update={"perturbation_mm": perturbation})
@@ -87,20 +89,22 @@ def main() -> None:
     if args.no_levels:
         return
 
-    levels = [(4, 0.02), (6, 0.02), (6, 0.01), (8, 0.02), (8, 0.01), (12, 0.01), (16, 0.005)]
+    default = (8, default_d_strain(cells, args.mu))            # the scene's defaults: 8 rings, its Δε
+    levels = [(4, 0.02), (6, 0.02), (6, 0.01), (8, 0.02), (8, 0.01), (8, 0.005), (12, 0.01), (16, 0.005)]
     runs = {}
     for rings, de in levels:
-        t, res, _ = _best_of(_scene(cells, -0.2, rings, de, mu=args.mu), n=1 if (rings, de) != (8, 0.01) else 3)
+        t, res, _ = _best_of(_scene(cells, -0.2, rings, de, mu=args.mu), n=1 if (rings, de) != default else 3)
         runs[(rings, de)] = (t, res)
     fine = runs[levels[-1]][1]
     refs = [("built-in finest (rings 16, Δε 0.005)", fine.strain, fine.stress_MPa)]
-    default_time = runs[(8, 0.01)][0]
+    default_time = runs[default][0]
     for path in args.ccx:
         c = json.load(open(path))
         refs.append((f"CalculiX mesh {c['mesh_mm']} mm ({c['wall_s']:.0f} s)",
                      np.array(c["strain"]), np.array(c["stress_MPa"])))
         print(f"ratio to CalculiX {c['mesh_mm']} mm (same scene to ε = -0.2): {c['wall_s']:.1f} s / "
-              f"{default_time:.3f} s (default level, best of 3) = {c['wall_s'] / default_time:.0f}x")
+              f"{default_time:.3f} s (default level: 8 rings, Δε {default[1]:g}; best of 3) = "
+              f"{c['wall_s'] / default_time:.0f}x")
         ce, cs = np.array(c["strain"]), np.array(c["stress_MPa"])
         print("  its σ_eng MPa at ε " + ", ".join(f"{e:g}: {_at(ce, cs, e):.4f}" for e in marks[:-1]))
     print("\naccuracy vs time, ε to -0.2 (RMS error of σ_eng over [0, -0.2] / RMS of the reference)")

@@ -1,7 +1,7 @@
 """CalculiX reference run of the paper's unit cell (or its full specimen), written as JSON.
 
 Run:  python benchmarks/ccx_reference.py --mesh 0.6 --mu 0 [--cells 1x1] [--strain -0.2] [--threads 1]
-      [--hard-modulus E] [--restrain-rotation | --free-rotation] -o RESULT.json
+      [--hard-modulus E] [--restrain-rotation | --free-rotation] [--jitter 0.001 --seed 0] -o RESULT.json
       python benchmarks/ccx_reference.py --specimen --mesh 2.5 --mu 0.1 --strain -0.2 [--threads 1] [--jitter 0.001 --seed 0] -o RESULT.json
 
 ``--specimen``: the 111-part specimen in its fixture (``run_full_specimen(make_specimen(make_design(),
@@ -39,8 +39,8 @@ def main() -> None:
     ap.add_argument("--strain", type=float, default=-0.2)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--specimen", action="store_true", help="the full specimen in its fixture")
-    ap.add_argument("--jitter", type=float, default=0.0, help="with --specimen: move every full part rigidly by a "
-                    "seeded normal jitter of this std, mm (the built-in scene's perturbation_mm is 1e-3)")
+    ap.add_argument("--jitter", type=float, default=0.0, help="move every (full) part rigidly by a seeded normal "
+                    "jitter of this std, mm (the built-in scene's perturbation_mm is 1e-3)")
     ap.add_argument("--seed", type=int, default=0, help="the jitter's seed")
     ap.add_argument("--hard-modulus", type=float, default=None, help="unit cell: the hard discs are VeroWhite's "
                     "record with this Young's modulus, MPa (below 100x DM60's the built-in meshes them too)")
@@ -59,15 +59,14 @@ def main() -> None:
             ap.error("--hard-modulus, --restrain-rotation and --free-rotation are for the unit cell")
         if a.cells != "1x1":
             ap.error("--cells is for the unit cell; the specimen is the paper's 5x3")
-        try:
-            check_jitter(a.jitter, "--jitter")
-        except InputError as exc:
-            ap.error(str(exc))
-        if a.seed < 0:
-            ap.error(f"--seed {a.seed}: valid is an integer ≥ 0")
+    try:
+        check_jitter(a.jitter, "--jitter")
+    except InputError as exc:
+        ap.error(str(exc))
+    if a.seed < 0:
+        ap.error(f"--seed {a.seed}: valid is an integer ≥ 0")
+    if a.specimen:
         return _specimen(a)
-    if a.jitter:
-        ap.error("--jitter is for --specimen")
     cells = tuple(int(c) for c in a.cells.split("x"))
     t = time.perf_counter()
     hard = None
@@ -76,8 +75,9 @@ def main() -> None:
         hard = vero.model_copy(update={"name": f"VeroWhite-E{a.hard_modulus:g}", "E_MPa": a.hard_modulus})
     restrain = restrains_rotation(a.mu, True if a.restrain_rotation else False if a.free_rotation else None)
     r = run_unit_cell(make_design(), cells=cells, mesh_mm=a.mesh, strain=a.strain, mu=a.mu, threads=a.threads,
-                      timeout_s=a.timeout, hard=hard, restrain_rotation=restrain)
+                      timeout_s=a.timeout, hard=hard, restrain_rotation=restrain, jitter_mm=a.jitter, seed=a.seed)
     out = {"mesh_mm": a.mesh, "mu": a.mu, "cells": a.cells, "hard_E_MPa": a.hard_modulus,
+           "jitter_mm": a.jitter, "seed": a.seed,
            "restrain_rotation": restrain, "wall_s": time.perf_counter() - t,
            "converged": r.converged, "message": r.message, "strain": r.strain.tolist(),
            "stress_MPa": r.stress_MPa.tolist(), "kinds": list(r.kinds),

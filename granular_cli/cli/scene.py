@@ -24,8 +24,9 @@ def scene(
     cells: str = typer.Option("1x1", "--cells", help="Periodic cell of M1xM2 primitive cells."),
     strain: float = typer.Option(None, "--strain", help="Target engineering strain along θ (default: the design's)."),
     unload: bool = typer.Option(False, "--unload", help="Return to ε = 0 after the target (reversibility)."),
-    d_strain: float = typer.Option(None, "--d-strain", help="Largest strain increment (default 0.01 for a unit "
-                                                            "cell, 0.02 for a fixture)."),
+    d_strain: float = typer.Option(None, "--d-strain", help="Largest strain increment (default 0.01 for a "
+                                                            "frictionless 1x1 unit cell, 0.005 with friction or "
+                                                            "more cells, 0.02 for a fixture)."),
     rings: int = typer.Option(None, "--rings", help="Mesh rings per soft disc (6·rings boundary nodes; "
                                                     "default 8 for a unit cell, 4 for a fixture)."),
     mu: float = typer.Option(0.0, "--mu", help="Particle–particle friction μ (the paper's FE used 0.1)."),

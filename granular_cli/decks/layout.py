@@ -15,7 +15,7 @@ of touching at some t — the hard particles rearrange non-affinely, hence the m
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import product
 
 import numpy as np
@@ -23,7 +23,8 @@ import numpy as np
 from ..errors import InputError
 from ..geometry.loading import applied_gradient
 
-__all__ = ["Particle", "ContactCandidate", "CellLayout", "unit_cell_layout", "DEFAULT_CONTACT_MARGIN"]
+__all__ = ["Particle", "ContactCandidate", "CellLayout", "unit_cell_layout", "perturbed_cell_layout",
+           "DEFAULT_CONTACT_MARGIN"]
 
 #: A pair is a contact candidate when its affine gap gets below this fraction of R within the
 #: strain.  0.35 keeps the initially touching soft–hard pairs, the soft–soft pairs the
@@ -159,3 +160,20 @@ def unit_cell_layout(design, cells: tuple[int, int] = (1, 1), *, strain: float |
         contacts.append(ContactCandidate(s, m, sd, md, float(g0), float(gmin)))
     return CellLayout((m1, m2), (float(A1[0]), float(A1[1])), (float(A2[0]), float(A2[1])),
                       tuple(particles), tuple(contacts))
+
+
+def perturbed_cell_layout(layout: CellLayout, std_mm: float, seed: int = 0) -> CellLayout:
+    """``layout`` with every real particle moved rigidly by a seeded normal jitter of ``std_mm``
+    per coordinate, and each ghost by its original's — the periodic cell's counterpart of a
+    scene's ``perturbation_mm`` (``fabrication.perturbed_specimen`` for the specimen).  The
+    ghost ties hold displacements, not positions, so they are unchanged; the contact pairs
+    (an affine search with a margin of a third of R) are kept as found on the exact layout.
+    ``std_mm`` 0 returns ``layout`` itself."""
+    if std_mm == 0:
+        return layout
+    rng = np.random.default_rng(seed)
+    real = [p for p in layout.particles if not p.ghost]
+    jitter = {p.index: rng.standard_normal(2) * std_mm for p in real}
+    moved = tuple(replace(p, centre=tuple(float(v) for v in np.asarray(p.centre) + jitter[p.original]))
+                  for p in layout.particles)
+    return replace(layout, particles=moved)

@@ -18,7 +18,7 @@ from ..errors import InputError
 from ..geometry.loading import applied_gradient
 from .cards import check_dialect, fmt, id_rows, material_card, resolve_material
 from .deck import Deck, render_deck
-from .layout import DEFAULT_CONTACT_MARGIN, unit_cell_layout
+from .layout import DEFAULT_CONTACT_MARGIN, perturbed_cell_layout, unit_cell_layout
 from .mesh import DEFAULT_MESH_MM, mesh_particles
 from .periodic_bc import equation_terms, ghost_ties, set_name
 
@@ -74,7 +74,7 @@ def unit_cell_deck(design, *, cells: tuple[int, int] = (1, 1), mesh_mm: float = 
                    margin: float = DEFAULT_CONTACT_MARGIN, arc_deg: float = ARC_DEG,
                    contact_stiffness: float | None = None, mu: float | None = None,
                    hold: bool = True, contact: bool = True, soft=None, hard=None,
-                   restrain_rotation: bool | None = None) -> Deck:
+                   restrain_rotation: bool | None = None, jitter_mm: float = 0.0, seed: int = 0) -> Deck:
     """Render the unit-cell deck of ``design``.
 
     ``strain`` (default the design's) is the final ε along θ, F̄app = I + ε n⊗n;
@@ -84,7 +84,10 @@ def unit_cell_deck(design, *, cells: tuple[int, int] = (1, 1), mesh_mm: float = 
     ``mu`` the Coulomb coefficient (default: the particle–particle entry of the contact table);
     ``contact=False`` drops every contact pair (only for tests that must see it fail);
     ``restrain_rotation`` (default: when ``mu`` is 0) adds ``ROTATION_SPRING`` springs that
-    hold the real hard discs' rotation, a zero-energy mode without friction.
+    hold the real hard discs' rotation, a zero-energy mode without friction;
+    ``jitter_mm`` > 0 moves every particle rigidly by a seeded (``seed``) normal jitter of that
+    standard deviation (``layout.perturbed_cell_layout``; 0 … ``fabrication.MAX_JITTER_MM``), as
+    the built-in scene's bodies are moved by ``perturbation_mm``.
     """
     dialect = check_dialect(dialect)
     eps = design.strain if strain is None else float(strain)
@@ -94,7 +97,10 @@ def unit_cell_deck(design, *, cells: tuple[int, int] = (1, 1), mesh_mm: float = 
         raise InputError(f"max increment = {max_dt:g} is outside (0, 1]")
     if not (10 <= arc_deg <= 80):
         raise InputError(f"contact arc = ±{arc_deg:g} deg is outside [10, 80] (90 hangs ccx)")
-    layout = unit_cell_layout(design, cells, strain=eps, margin=margin)
+    from ..fabrication import check_jitter
+
+    layout = perturbed_cell_layout(unit_cell_layout(design, cells, strain=eps, margin=margin),
+                                   check_jitter(jitter_mm, "jitter_mm"), seed)
     mesh = mesh_particles(layout.particles, mesh_mm)
     soft = soft or resolve_material(design.soft_material)
     hard = hard or resolve_material(design.hard_material)
@@ -223,7 +229,9 @@ def unit_cell_deck(design, *, cells: tuple[int, int] = (1, 1), mesh_mm: float = 
     }
     context = {
         "title": f"granular unit cell {cells[0]}x{cells[1]} of {design.pair}, chi = {design.chi:g}",
-        "dialect": dialect, "about": design_about(design, cells, mesh_mm), "nodes": nodes,
+        "dialect": dialect, "about": design_about(design, cells, mesh_mm) + (
+            [f"perturbed: every particle moved rigidly by a normal jitter of {jitter_mm:g} mm (seed {seed})"]
+            if jitter_mm else []), "nodes": nodes,
         "element_type": "CPS4R", "elsets": elsets, "nsets": nsets, "surfaces": surfaces,
         "materials": materials, "sections": sections, "thickness": fmt(design.thickness_mm),
         "interactions": [{"name": name, "stiffness": fmt(k), "mu": fmt(mu) if mu > 0 else "", "stick": fmt(k / 10.0)}

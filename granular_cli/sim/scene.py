@@ -8,7 +8,7 @@ from typing import get_args
 from ..documents import MIN_STRAIN, Design, DiscDoc, Scene, SceneImperfection, SceneLoading, SceneMaterial, SceneResolution
 from ..errors import InputError
 
-__all__ = ["scene_from_design", "scene_material"]
+__all__ = ["FINE_D_STRAIN", "UNIT_CELL_D_STRAIN", "default_d_strain", "scene_from_design", "scene_material"]
 
 
 def scene_material(material) -> SceneMaterial:
@@ -17,8 +17,25 @@ def scene_material(material) -> SceneMaterial:
     return SceneMaterial(name=material.name, model=material.model, **{k: v for k, v in fields.items() if v is not None})
 
 
+#: Largest strain increment of a unit-cell scene: 0.01 for a frictionless primitive cell, whose
+#: path does not depend on it, and ``FINE_D_STRAIN`` where it does (docs/sim.md, "Thirteenth
+#: session: the increment decides larger cells and friction"): with friction the lag of the
+#: normal forces makes the path depend on Δε (σ_eng(−0.1) of the paper's cell −0.0966 MPa at 0.01,
+#: −0.1079 at 0.005 and at 0.0025), and a cell of more than one primitive cell, perturbed, drops
+#: at Δε = 0.01 into a mechanism that 0.005 and 0.0025 do not find — they follow the primitive
+#: cell's path, as the paper's enlarged cells do.
+UNIT_CELL_D_STRAIN = 0.01
+FINE_D_STRAIN = 0.005
+
+
+def default_d_strain(cells: tuple[int, int], mu: float) -> float:
+    """The largest strain increment a unit-cell scene of ``cells`` with friction ``mu`` gets
+    when none is asked for (see ``FINE_D_STRAIN``)."""
+    return UNIT_CELL_D_STRAIN if tuple(cells) == (1, 1) and mu == 0 else FINE_D_STRAIN
+
+
 def scene_from_design(design: Design, soft, hard, *, cells: tuple[int, int] = (1, 1), strain: float | None = None,
-                      unload: bool = False, d_strain: float = 0.01, mu: float = 0.0,
+                      unload: bool = False, d_strain: float | None = None, mu: float = 0.0,
                       resolution: SceneResolution | None = None,
                       imperfections: tuple[SceneImperfection, ...] = (), seed: int = 0,
                       hard_particles: str = "auto") -> Scene:
@@ -30,6 +47,7 @@ def scene_from_design(design: Design, soft, hard, *, cells: tuple[int, int] = (1
     ``mu`` : particle–particle friction (the paper's FE used 0.1); μ > 0 brings in the
     ``friction`` effect (sim/friction.py).
     ``hard_particles`` : "auto" (rigid when E_hard/E0_soft ≥ 100, else meshed) or "deformable".
+    ``d_strain`` : the largest strain increment (default ``default_d_strain(cells, mu)``).
     """
     m1, m2 = cells
     if m1 < 1 or m2 < 1:
@@ -46,6 +64,8 @@ def scene_from_design(design: Design, soft, hard, *, cells: tuple[int, int] = (1
             ox = i * c.a1[0] + j * c.a2[0]
             oy = i * c.a1[1] + j * c.a2[1]
             discs += [DiscDoc(kind=d.kind, x=d.x + ox, y=d.y + oy, radius=d.radius) for d in c.discs]
+    if d_strain is None:
+        d_strain = default_d_strain((m1, m2), mu)
     path = (target, 0.0) if unload else (target,)
     return Scene(
         source={"pair": design.pair, "chi": design.chi, "pattern": c.pattern, "branch": c.branch},

@@ -70,3 +70,42 @@ def test_small_strain_drops_the_hard_pair(design):
 def test_bad_cells_rejected(design, cells):
     with pytest.raises(InputError, match="cells"):
         unit_cell_layout(design, cells)
+
+
+@pytest.mark.parametrize("cells, seed", [((1, 1), 0), ((2, 2), 3), ((2, 1), 7)])
+def test_a_perturbed_cell_moves_each_ghost_with_its_original(design, cells, seed):
+    """``perturbed_cell_layout``: every real particle moves by its own draw of the seeded normal
+    jitter (std 1e-3 mm, drawn in the real particles' order), each ghost by its original's (so the
+    periodic ties stay consistent; to 1e-12 mm, the rounding of coordinates of tens of mm), radii,
+    kinds and contact pairs are unchanged; the same seed gives the same layout, and 0 the exact one."""
+    from granular_cli.decks.layout import perturbed_cell_layout
+
+    exact = unit_cell_layout(design, cells)
+    moved = perturbed_cell_layout(exact, 1e-3, seed)
+    d = {p.index: np.subtract(q.centre, p.centre) for p, q in zip(exact.particles, moved.particles)}
+    real = [p for p in exact.particles if not p.ghost]
+    rng = np.random.default_rng(seed)
+    for p in real:
+        assert np.allclose(d[p.index], rng.standard_normal(2) * 1e-3, rtol=0, atol=1e-12)
+    assert len(real) < len(exact.particles)                       # there are ghosts to check
+    for p in exact.particles:
+        assert np.allclose(d[p.index], d[p.original], rtol=0, atol=1e-12)
+    assert [(p.kind, p.radius, p.original, p.shift) for p in moved.particles] == \
+        [(p.kind, p.radius, p.original, p.shift) for p in exact.particles]
+    assert moved.contacts == exact.contacts
+    assert perturbed_cell_layout(exact, 1e-3, seed) == moved
+    assert perturbed_cell_layout(exact, 0.0, seed) is exact
+
+
+def test_the_unit_cell_deck_records_its_jitter_and_refuses_a_bad_one(design):
+    """``unit_cell_deck(jitter_mm=)``: the deck says it is perturbed and its node coordinates move;
+    a NaN, negative or too large jitter is an InputError naming it."""
+    from granular_cli.decks import unit_cell_deck
+
+    exact = unit_cell_deck(design, mesh_mm=1.5)
+    moved = unit_cell_deck(design, mesh_mm=1.5, jitter_mm=1e-3, seed=1)
+    assert "perturbed" in moved.text and "perturbed" not in exact.text
+    assert moved.text != exact.text and moved.stats == exact.stats
+    for bad in (float("nan"), -1e-3, 1.0):
+        with pytest.raises(InputError, match="jitter_mm"):
+            unit_cell_deck(design, mesh_mm=1.5, jitter_mm=bad)

@@ -624,11 +624,12 @@ def test_the_deformable_hard_benchmark_refuses_a_bad_plot_before_running(tmp_pat
 @pytest.mark.parametrize("args, word", [(("--specimen", "--jitter", "0.1"), "--jitter"),
                                         (("--specimen", "--jitter", "nan"), "--jitter"),
                                         (("--specimen", "--jitter", "0.001", "--seed", "-1"), "--seed"),
-                                        (("--jitter", "0.001"), "--jitter is for --specimen")])
+                                        (("--jitter", "-0.001"), "--jitter"),
+                                        (("--jitter", "0.001", "--seed", "-2"), "--seed")])
 def test_ccx_reference_refuses_a_bad_jitter_before_running(tmp_path, args, word):
-    """benchmarks/ccx_reference.py: a jitter beyond the bound, NaN, a negative seed or a jitter
-    without --specimen is refused by argparse (exit 2, the option named) before CalculiX runs,
-    and no result is written."""
+    """benchmarks/ccx_reference.py: a jitter beyond the bound, NaN or negative, or a negative
+    seed — for the specimen and (since the thirteenth session) the unit cell — is refused by
+    argparse (exit 2, the option named) before CalculiX runs, and no result is written."""
     import subprocess
     import sys
     from pathlib import Path

@@ -93,8 +93,9 @@ def test_slipping_contacts_carry_exactly_the_coulomb_force():
 
 
 def test_mu_to_zero_is_frictionless_and_friction_stiffens_the_cell():
-    def run(mu):
-        sc = scene_from_design(make_design(), SOFT, HARD, strain=-0.1, mu=mu, resolution=SceneResolution(rings=6))
+    def run(mu):                   # one increment for all (the default is finer with friction)
+        sc = scene_from_design(make_design(), SOFT, HARD, strain=-0.1, mu=mu, d_strain=0.01,
+                               resolution=SceneResolution(rings=6))
         return simulate(sc)
 
     r0, tiny, r1 = run(0.0), run(1e-9), run(0.1)

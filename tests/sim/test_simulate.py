@@ -123,7 +123,8 @@ def test_progress_is_reported_after_every_increment():
 def test_unperturbed_supercell_follows_the_primitive_cell():
     """A 2×2 supercell of a periodic solution is the same solution: without the seeded jitter the
     2×2 cell's σ_eng(ε) equals the 1×1 cell's (to the Newton tolerance; 1e-3 relative leaves room
-    for the different contact lists).  With the jitter it leaves this path (docs/sim.md)."""
+    for the different contact lists).  With the jitter and Δε = 0.01 it leaves this path; at the
+    default increment (0.005 for more than one cell) it keeps it (the test below)."""
     def run(cells):
         sc = scene_from_design(make_design(), SOFT, HARD, cells=cells, strain=-0.06, mu=0.1)
         return simulate(sc.model_copy(update={"perturbation_mm": 0.0}))
@@ -204,3 +205,36 @@ def test_small_strain_saddle_is_the_polygons_and_vanishes_with_the_mesh():
     assert l4 < 0 and l8 < 0
     assert l8 / l4 == pytest.approx(0.25, rel=0.3)
     assert l16 > -1e-4
+
+
+def test_the_default_increment_is_fine_where_the_increment_decides():
+    """``default_d_strain``: 0.01 for a frictionless primitive cell, 0.005 with friction or more
+    than one primitive cell; an explicit Δε is kept."""
+    from granular_cli.sim.scene import FINE_D_STRAIN, UNIT_CELL_D_STRAIN, default_d_strain
+
+    assert default_d_strain((1, 1), 0.0) == UNIT_CELL_D_STRAIN == 0.01
+    assert default_d_strain((1, 1), 0.1) == default_d_strain((2, 2), 0.0) == default_d_strain((3, 1), 0.1) \
+        == FINE_D_STRAIN == 0.005
+    design = make_design()
+    assert scene_from_design(design, SOFT, HARD, mu=0.1).loading.d_strain == 0.005
+    assert scene_from_design(design, SOFT, HARD, cells=(2, 2)).loading.d_strain == 0.005
+    assert scene_from_design(design, SOFT, HARD).loading.d_strain == 0.01
+    assert scene_from_design(design, SOFT, HARD, cells=(2, 2), d_strain=0.02).loading.d_strain == 0.02
+
+
+def test_a_perturbed_supercell_follows_the_primitive_cell_at_the_default_increment():
+    """Thirteenth session (docs/sim.md): a 2×2 cell with the seeded 1e-3 mm jitter and μ = 0.1, at
+    its default Δε = 0.005, carries the primitive cell's σ_eng to ε = −0.1 (within 1 %: the jitter
+    and the contact lists; measured 0.0 % at −0.1, −0.1079 MPa both), where at Δε = 0.01 it drops
+    into a mechanism (σ_eng(−0.1) −0.061 MPa, hard discs paired early: measured) — the check that
+    this test can fail."""
+    design = make_design()
+
+    def run(cells, **kw):
+        return simulate(scene_from_design(design, SOFT, HARD, cells=cells, strain=-0.1, mu=0.1, **kw))
+
+    one, four, coarse = run((1, 1)), run((2, 2)), run((2, 2), d_strain=0.01)
+    assert one.converged.all() and four.converged.all()
+    np.testing.assert_allclose(four.stress_MPa, one.stress_MPa, rtol=1e-2, atol=1e-4)
+    assert four.order_parameter.max() == 0.0                         # no dimer before the touch at −0.17
+    assert coarse.stress_MPa[-1] > 0.8 * one.stress_MPa[-1]          # (compression negative) the mechanism
