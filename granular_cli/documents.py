@@ -8,20 +8,34 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from . import __version__
 from .errors import InputError
 
 __all__ = ["Document", "DiscDoc", "CellDoc", "Design", "load_document"]
 
+#: the configuration of every document model: frozen, no unknown fields, and no NaN or ±inf in
+#: any float (JSON's NaN/Infinity would otherwise load and fail later, far from the file)
+DOCUMENT_CONFIG = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+Positive = Annotated[float, Field(gt=0)]
+Count = Annotated[int, Field(ge=1)]
+
+
+def _spanning(a1: tuple[float, float], a2: tuple[float, float], what: str) -> None:
+    """ValueError unless lattice vectors ``a1``, ``a2`` span a cell of positive area."""
+    if abs(a1[0] * a2[1] - a1[1] * a2[0]) <= 1e-12 * max(1.0, abs(a1[0]) + abs(a1[1])) * max(1.0, abs(a2[0]) + abs(a2[1])):
+        raise ValueError(f"{what} a1 = {list(a1)!r}, a2 = {list(a2)!r} span no area; valid: two non-parallel, "
+                         "non-zero lattice vectors (mm)")
+
 
 class Document(BaseModel):
     """Base of every saved document."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = DOCUMENT_CONFIG
 
     schema_version: int = 1
     tool_version: str = __version__
@@ -31,26 +45,31 @@ class Document(BaseModel):
 
 
 class DiscDoc(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = DOCUMENT_CONFIG
 
     kind: Literal["L", "S"] = Field(description="L = large (soft), S = small (hard)")
     x: float
     y: float
-    radius: float
+    radius: float = Field(gt=0)
 
 
 class CellDoc(BaseModel):
     """A primitive cell in mm: lattice vectors a1, a2 (a1 along +x) and its discs."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = DOCUMENT_CONFIG
 
     pattern: str
     branch: str
     a1: tuple[float, float]
     a2: tuple[float, float]
-    discs: tuple[DiscDoc, ...]
+    discs: tuple[DiscDoc, ...] = Field(min_length=1)
     contacts: tuple[tuple[int, int, int, int], ...] = ()
-    density: float
+    density: float = Field(gt=0, le=1)
+
+    @model_validator(mode="after")
+    def _cell_has_area(self) -> "CellDoc":
+        _spanning(self.a1, self.a2, "cell")
+        return self
 
 
 class Design(Document):
@@ -71,14 +90,14 @@ class Design(Document):
     thickness_mm: float = Field(gt=0, description="cylinder length T (out of plane)")
     strain: float = Field(lt=0, gt=-1, description="target engineering strain along θ")
     theta_deg: float
-    stretches: tuple[float, float]
-    det_F: float
+    stretches: tuple[Positive, Positive]
+    det_F: float = Field(gt=0)
     rotation_deg: float
     F_bar: tuple[tuple[float, float], tuple[float, float]]
     correspondence: tuple[tuple[int, int], tuple[int, int]]
     F_app: tuple[tuple[float, float], tuple[float, float]]
-    density_initial: float
-    density_final: float
+    density_initial: float = Field(gt=0, le=1)
+    density_final: float = Field(gt=0, le=1)
     density_window: tuple[tuple[float, float], ...]
     paper_window: tuple[float, float] | None = None
     initial_cell: CellDoc
@@ -116,9 +135,22 @@ def load_document(path: Path, expect: tuple[str, ...] | None = None) -> Document
     try:
         return _KINDS[kind].model_validate(raw)
     except ValidationError as exc:
-        first = exc.errors()[0]
-        where = ".".join(str(p) for p in first["loc"])
-        raise InputError(f"file {str(path)!r}: field {where!r}: {first['msg']}") from None
+        raise InputError(f"file {str(path)!r}: {_first_error(exc)}") from None
+
+
+def _first_error(exc: ValidationError) -> str:
+    """The first validation error as "field 'a.b' = value: what is valid" (one line)."""
+    first = exc.errors()[0]
+    where = ".".join(str(p) for p in first["loc"])
+    msg = str(first["msg"]).removeprefix("Value error, ")
+    value = first.get("input")
+    given = ""
+    if first.get("type") != "missing" and (value is None or isinstance(value, (bool, int, float, str))):
+        text = repr(value)
+        given = f" = {text if len(text) <= 60 else text[:57] + '...'}"
+    if where:
+        return f"field {where!r}{given}: {msg}"
+    return msg
 
 
 # --- Specimen (fabrication, issue 5) ------------------------------------------
@@ -134,7 +166,7 @@ class SpecimenPart(BaseModel):
     tessellated from it at export time (printer chord error).
     """
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = DOCUMENT_CONFIG
 
     id: int = Field(description="1-based, bottom row first, left to right")
     material: str
@@ -142,9 +174,9 @@ class SpecimenPart(BaseModel):
     shape: Literal["full", "half", "segment", "polygon"]
     centre: tuple[float, float] = Field(description="centre of the (uncut) disc; may lie outside the cavity")
     radius: float = Field(gt=0)
-    height_mm: float = Field(description="depth inside the cavity across the cut; 2·radius when full")
+    height_mm: float = Field(gt=0, description="depth inside the cavity across the cut; 2·radius when full")
     area_mm2: float = Field(ge=0, description="exact area inside the cavity")
-    outline: tuple[tuple[float, float, float], ...]
+    outline: tuple[tuple[float, float, float], ...] = Field(min_length=2)
     dropped: Literal["", "hard", "thin"] = Field(
         "", description="why the piece is not printed: hard discs are never trimmed; thin = below min_piece_mm")
 
@@ -152,15 +184,15 @@ class SpecimenPart(BaseModel):
 class BomLine(BaseModel):
     """One line of the bill of materials: identical parts of one material and shape."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = DOCUMENT_CONFIG
 
     material: str
     kind: Literal["soft", "hard"]
     shape: Literal["full", "half", "segment", "polygon"]
-    count: int
-    radius_mm: float
-    height_mm: float | None = Field(None, description="segment (and half) height; None for full discs")
-    area_mm2: float = Field(description="area of one part")
+    count: int = Field(ge=1)
+    radius_mm: float = Field(gt=0)
+    height_mm: float | None = Field(None, gt=0, description="segment (and half) height; None for full discs")
+    area_mm2: float = Field(ge=0, description="area of one part")
 
 
 class Specimen(Document):
@@ -174,18 +206,18 @@ class Specimen(Document):
     design: Design
     pattern: str
     rotation_deg: float = Field(description="rotation of the design's initial cell, 90° − θ")
-    cells: tuple[int, int] = Field(description="rectangular periods along x and y")
-    period_mm: tuple[float, float]
-    width_mm: float
-    height_mm: float
-    thickness_mm: float
-    min_piece_mm: float
+    cells: tuple[Count, Count] = Field(description="rectangular periods along x and y")
+    period_mm: tuple[Positive, Positive]
+    width_mm: float = Field(gt=0)
+    height_mm: float = Field(gt=0)
+    thickness_mm: float = Field(gt=0)
+    min_piece_mm: float = Field(ge=0)
     soft_material: str
     hard_material: str
-    parts: tuple[SpecimenPart, ...]
+    parts: tuple[SpecimenPart, ...] = Field(min_length=1, description="at least one printed part")
     dropped: tuple[SpecimenPart, ...] = ()
     bill_of_materials: tuple[BomLine, ...]
-    covered_fraction: float = Field(description="area of the parts over the cavity area")
+    covered_fraction: float = Field(ge=0, description="area of the parts over the cavity area")
     warnings: tuple[str, ...] = ()
 
 
@@ -199,7 +231,7 @@ __all__ += ["SpecimenPart", "BomLine", "Specimen"]
 class SceneMaterial(BaseModel):
     """A material as the simulator needs it (copied from the database into the scene)."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = DOCUMENT_CONFIG
 
     name: str
     model: Literal["linear-elastic", "mooney-rivlin", "neo-hookean"]
@@ -214,7 +246,7 @@ class SceneImperfection(BaseModel):
     """Scatter for Monte-Carlo robustness: ``radius`` (relative, std of r/r0 − 1) or
     ``position`` (mm, std of each centre coordinate), drawn with ``seed``."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = DOCUMENT_CONFIG
 
     kind: Literal["radius", "position"]
     scatter: float = Field(ge=0)
@@ -230,7 +262,7 @@ class SceneLoading(BaseModel):
     """F̄app(ε) = I + ε n⊗n along θ (lateral direction held), ε following ``path``
     from 0 (e.g. (-0.3,) or (-0.3, 0.0) to unload) in steps of at most ``d_strain``."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = DOCUMENT_CONFIG
 
     theta_deg: float
     path: tuple[float, ...] = Field(min_length=1)
@@ -268,7 +300,7 @@ class SceneResolution(BaseModel):
     that also press on the rigid hard discs — 0 lets a hard disc sink between two nodes
     (sim/hard_contact.py)."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = DOCUMENT_CONFIG
 
     rings: int = Field(default=8, ge=2, le=40)
     force_tol: float = Field(default=1e-6, gt=0, lt=1)
@@ -286,7 +318,7 @@ class ScenePart(BaseModel):
     walls): ``outline`` exact, (x, y, bulge) counter-clockwise as in ``SpecimenPart``;
     ``centre``/``radius`` those of the uncut disc (mm); ``part`` the specimen part id."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = DOCUMENT_CONFIG
 
     part: int
     shape: Literal["half", "segment", "polygon"]
@@ -309,7 +341,7 @@ class Scene(Document):
     kind: Literal["scene"] = "scene"
     geometry: Literal["unit-cell", "fixture"] = "unit-cell"
     source: dict[str, str | float] = Field(default_factory=dict)
-    cells: tuple[int, int] = (1, 1)
+    cells: tuple[Count, Count] = (1, 1)
     a1: tuple[float, float]
     a2: tuple[float, float]
     discs: tuple[DiscDoc, ...]
@@ -328,6 +360,18 @@ class Scene(Document):
     hard_particles: Literal["auto", "deformable"] = Field(
         default="auto", description="auto: rigid when E_hard / E0_soft ≥ 100, else meshed and elastic; "
         "deformable: always meshed and elastic (to check the rigid assumption)")
+
+    @model_validator(mode="after")
+    def _has_bodies_and_area(self) -> "Scene":
+        if not self.discs and not self.parts:
+            raise ValueError("the scene has no disc and no part; valid: at least one body")
+        if self.geometry == "fixture":
+            if not (self.a1[0] > 0 and self.a1[1] == 0 and self.a2[0] == 0 and self.a2[1] > 0):
+                raise ValueError(f"fixture a1 = {list(self.a1)!r}, a2 = {list(self.a2)!r}; valid: a1 = (W0, 0) and "
+                                 "a2 = (0, H0) with the cavity's width W0 > 0 and height H0 > 0 (mm)")
+        else:
+            _spanning(self.a1, self.a2, "unit cell")
+        return self
 
 
 register_document("scene", Scene)

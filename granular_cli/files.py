@@ -21,6 +21,15 @@ def check_writable(path: Path, *, force: bool = False) -> Path:
     Checked before any work so a refused run writes nothing.
     """
     path = Path(path)
+    try:
+        return _check_writable(path, force)
+    except OSError as exc:          # e.g. a name too long for the file system
+        if isinstance(exc, OutputError):
+            raise
+        raise OutputError(f"cannot write {str(path)!r}: {_reason(exc)}") from None
+
+
+def _check_writable(path: Path, force: bool) -> Path:
     if path.exists() and path.is_dir():
         raise OutputError(f"output {str(path)!r} is a directory; give a file name")
     if path.exists() and not force:
@@ -33,7 +42,28 @@ def check_writable(path: Path, *, force: bool = False) -> Path:
         probe = probe.parent
     if not os.access(probe, os.W_OK):
         raise OutputError(f"cannot write {str(path)!r}: folder {str(probe)!r} is not writable")
+    _probe_folder(path, probe)
     return path
+
+
+def _reason(exc: OSError) -> str:
+    """The operating system's words for ``exc`` (no errno, no file name: the message names the path)."""
+    return exc.strerror or exc.__class__.__name__
+
+
+def _probe_folder(path: Path, folder: Path) -> None:
+    """Create and remove a temporary file in ``folder``: ``os.access`` says yes to folders that
+    refuse new files (``/proc``, ``/sys``, read-only mounts, root's view of them)."""
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".granular-probe.", dir=folder)
+    except OSError as exc:
+        raise OutputError(f"cannot write {str(path)!r}: folder {str(folder)!r} takes no new files "
+                          f"({_reason(exc)}); give a path in a writable folder") from None
+    os.close(fd)
+    try:
+        os.unlink(tmp)
+    except OSError:
+        pass
 
 
 def ensure_dir(path: Path) -> Path:
@@ -50,18 +80,23 @@ def write_bytes(path: Path, data: bytes, *, force: bool = False) -> Path:
     """Write ``data`` to ``path`` atomically (temp file + rename)."""
     path = check_writable(Path(path), force=force)
     ensure_dir(path.parent if str(path.parent) else Path("."))
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name[:64]}.", suffix=".tmp", dir=path.parent or ".")
+    except OSError as exc:
+        raise OutputError(f"cannot write {str(path)!r}: {_reason(exc)}") from None
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         try:
             os.unlink(tmp)
-        except FileNotFoundError:
+        except OSError:
             pass
+        if isinstance(exc, OSError) and not isinstance(exc, OutputError):
+            raise OutputError(f"cannot write {str(path)!r}: {_reason(exc)}") from None
         raise
     return path
 

@@ -8,16 +8,12 @@ runs them in order and reports progress through a callback.
 from __future__ import annotations
 
 import json
-import shutil
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
-from ..errors import OutputError
-
-__all__ = ["MakeOptions", "Context", "build_package", "STAGES"]
+__all__ = ["MakeOptions", "Context", "build_package", "check_output", "STAGES"]
 
 
 @dataclass(frozen=True)
@@ -123,33 +119,23 @@ STAGES: list[tuple[str, Callable[[Context], list], str]] = [
 REPORT_STAGE = ("report", _stage_report, "report")
 
 
-def _check_target(out: Path, force: bool) -> None:
-    if out.exists() and not out.is_dir():
-        raise OutputError(f"output {str(out)!r} exists and is not a folder")
-    if out.exists() and any(out.iterdir()) and not force:
-        raise OutputError(f"output folder {str(out)!r} is not empty; pass --force to replace it")
-    parent = out.resolve().parent
-    probe = parent
-    while not probe.exists():
-        probe = probe.parent
-    import os
+def check_output(out: Path, force: bool) -> Path:
+    """Refuse before any work: ``out`` must be missing or empty, or (``--force``) hold nothing but
+    an earlier ``granular make`` package (every file in its checksummed manifest.json)."""
+    from .folder import check_target, make_manifest_files
 
-    if not os.access(probe, os.W_OK):
-        raise OutputError(f"cannot write into {str(probe)!r}: permission denied")
+    return check_target(out, force=force, reader=make_manifest_files, writer="granular make")
 
 
 def build_package(options: MakeOptions, out: Path, *, force: bool = False,
                   on_stage: Callable[[str, str], None] | None = None,
                   stages: list | None = None) -> dict:
     """Build everything into ``out``; returns the summary (design, parts, files, timings)."""
+    from .folder import make_manifest_files, new_staging, put_in_place, remove_staging
+
     out = Path(out)
-    _check_target(out, force)
-    parent = out.resolve().parent
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=parent))
-    except OSError as exc:
-        raise OutputError(f"cannot write into {str(parent)!r}: {exc.strerror or exc}") from None
+    target = check_output(out, force)
+    staging = new_staging(target)
     ctx = Context(options, staging)
     artifacts: list[tuple[str, str]] = []
     try:
@@ -168,15 +154,10 @@ def build_package(options: MakeOptions, out: Path, *, force: bool = False,
         ctx.summary["timings_s"] = ctx.timings
         (staging / "manifest.json").write_text(json.dumps({"files": files}, indent=2) + "\n")
         ctx.summary["files"].append({"file": "manifest.json", "what": "this list with SHA-256 checksums"})
-        if out.exists():
-            trash = Path(tempfile.mkdtemp(prefix=f".{out.name}.old.", dir=parent))
-            out.rename(trash / out.name)
-            staging.rename(out)
-            shutil.rmtree(trash, ignore_errors=True)
-        else:
-            staging.rename(out)
+        put_in_place(staging, target, force=force, reader=make_manifest_files, writer="granular make",
+                     shown=str(out))
     except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
+        remove_staging(staging)
         raise
     ctx.summary["output"] = str(out)
     return ctx.summary

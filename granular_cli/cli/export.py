@@ -36,6 +36,84 @@ def _check_all(folder: Path, names, force: bool) -> list[Path]:
     return [check_writable(folder / n, force=force) for n in names]
 
 
+def _write_all(output: Path, files: dict, force: bool) -> None:
+    """Write ``files`` ({name: bytes}) into ``output`` all together or not at all (staging folder,
+    then one rename each); the names were checked by ``_check_all`` before any work."""
+    import os
+
+    from ..bundle.folder import merge_into, new_staging, put_in_place, remove_staging
+    from ..errors import OutputError
+
+    target = Path(os.path.abspath(output))
+    fresh = not target.exists()
+    staging = new_staging(target, inside=not fresh)
+    try:
+        for name, data in files.items():
+            (staging / name).write_bytes(data)
+        if fresh:
+            put_in_place(staging, target, force=False, reader=lambda doc: None, writer="granular export",
+                         shown=str(output))
+        else:
+            merge_into(staging, target, force=force)
+    except OSError as exc:
+        if isinstance(exc, OutputError):
+            raise
+        raise OutputError(f"cannot write into {str(output)!r}: {exc.strerror or exc}") from None
+    finally:
+        if staging.exists():
+            remove_staging(staging)
+
+
+_STL_WRITER = "granular export stl"
+
+
+def _write_stl_folder(output: Path, ps, summary: dict, force: bool) -> None:
+    """All of a print set's files, or none: built in a staging folder, then put in place.
+
+    A missing or empty ``output`` (or, with ``force``, one holding nothing but an earlier
+    export's files, by its manifest) is replaced as a whole, so no stale plate survives.
+    Without ``force`` a folder holding other files is written into, never over a file."""
+    import hashlib
+
+    from ..bundle.folder import check_target, merge_into, new_staging, put_in_place, remove_staging, stl_manifest_files
+    from ..errors import OutputError
+
+    names = summary["files"]
+    if output.exists() and not output.is_dir():
+        raise OutputError(f"output folder {str(output)!r} is a file; give a folder")
+    target = check_target(output, force=force, reader=stl_manifest_files, writer=_STL_WRITER, allow_merge=True)
+    # without force an existing folder is empty or holds files of others (check_target): write beside them
+    merge = not force and target.exists()
+    if merge:
+        for n in names:
+            if (target / n).exists() or (target / n).is_symlink():
+                raise OutputError(f"output {str(output / n)!r} exists, and {str(output)!r} holds files "
+                                  f"{_STL_WRITER} did not write, so --force would not replace it: give another folder")
+    staging = new_staging(target, inside=merge)
+    try:
+        sums = {}
+        for name, data in ps.files():
+            p = staging / name
+            p.parent.mkdir(parents=True, exist_ok=True)
+            with open(p, "wb") as fh:
+                fh.write(data)
+            sums[name] = hashlib.sha256(data).hexdigest()
+        doc = {**summary, "sha256": sums}
+        (staging / "manifest.json").write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+        if merge:
+            merge_into(staging, target)
+        else:
+            put_in_place(staging, target, force=force, reader=stl_manifest_files, writer=_STL_WRITER,
+                         shown=str(output))
+    except OSError as exc:
+        if isinstance(exc, OutputError):
+            raise
+        raise OutputError(f"cannot write into {str(output)!r}: {exc.strerror or exc}") from None
+    finally:
+        if staging.exists():
+            remove_staging(staging)
+
+
 def _parse_tray(text: str) -> tuple[float, float]:
     from ..errors import InputError
 
@@ -54,26 +132,23 @@ def stl(
     chord_error: float = typer.Option(0.016, "--chord-error", help="Largest chord error of circle facets, mm (printer resolution)."),
     tray: str = typer.Option("255x252", "--tray", help="Build tray WxH in mm (Objet Connex 260 class)."),
     spacing: float = typer.Option(3.0, "--spacing", help="Gap between parts on a plate, mm."),
-    force: bool = _FORCE, json_out: bool = _JSON,
+    force: bool = typer.Option(False, "--force", help="Replace the output folder of an earlier export stl "
+                               "(refused if it holds anything else)."),
+    json_out: bool = _JSON,
 ):
     """STL print sets: each distinct part once per material, build plates, the assembled specimen.
 
     Example:  granular export stl specimen.json -o print/
     """
     from ..fabrication.stl import print_set
-    from ..files import ensure_dir, write_bytes, write_text
 
     check_finite("--chord-error", chord_error, positive=True, valid="a length in mm, e.g. 0.016")
     check_finite("--spacing", spacing, valid="a gap in mm ≥ 0")
     s = _load(specimen_file)
     ps = print_set(s, chord_error, _parse_tray(tray), spacing)
     names = ps.file_names() + ["manifest.json"]
-    _check_all(output, names, force)
-    ensure_dir(output)
-    for name, data in ps.files():
-        write_bytes(output / name, data, force=force)
     summary = {"specimen": str(specimen_file), **ps.summary(), "files": names}
-    write_text(output / "manifest.json", json.dumps(summary, indent=2) + "\n", force=force)
+    _write_stl_folder(output, ps, summary, force)
     if json_out:
         return print_json(summary)
     c = console()
@@ -98,15 +173,13 @@ def dxf(
     Example:  granular export dxf specimen.json -o fixture/
     """
     from ..fabrication.dxf import dxf_text
-    from ..files import ensure_dir, write_text
 
     check_finite("--wall", wall, positive=True, valid="a thickness in mm")
     check_finite("--bolt-diameter", bolt_diameter, positive=True, valid="a diameter in mm")
     s = _load(specimen_file)
     target = _check_all(output, ["fixture.dxf"], force)[0]
     text = dxf_text(s, wall_mm=wall, bolt_holes=bolts, bolt_diameter_mm=bolt_diameter, ids=ids)
-    ensure_dir(output)
-    write_text(target, text, force=force)
+    _write_all(output, {"fixture.dxf": text.encode("utf-8")}, force)
     out = {"file": str(target), "width_mm": s.width_mm, "height_mm": s.height_mm, "wall_mm": wall,
            "parts": len(s.parts)}
     if json_out:
@@ -126,16 +199,13 @@ def preview(
     """
     from ..errors import InputError
     from ..fabrication.preview import to_png, to_svg
-    from ..files import ensure_dir, write_bytes
 
     if dpi < 10 or dpi > 2400:
         raise InputError(f"--dpi = {dpi} is outside 10–2400")
     s = _load(specimen_file)
     svg_path, png_path = _check_all(output, ["specimen.svg", "specimen.png"], force)
     svg, png = to_svg(s), to_png(s, dpi)
-    ensure_dir(output)
-    write_bytes(svg_path, svg, force=force)
-    write_bytes(png_path, png, force=force)
+    _write_all(output, {"specimen.svg": svg, "specimen.png": png}, force)
     out = {"files": [str(svg_path), str(png_path)]}
     if json_out:
         return print_json(out)

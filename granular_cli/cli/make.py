@@ -27,7 +27,8 @@ def make(
     no_sim: bool = typer.Option(False, "--no-sim", help="Skip the quick built-in simulation."),
     db: Optional[str] = typer.Option(None, "--db", help="Materials database file (default: user data dir)."),
     output: Path = typer.Option(Path("granular-out"), "--output", "-o", help="Output folder."),
-    force: bool = typer.Option(False, "--force", help="Replace an existing, non-empty output folder."),
+    force: bool = typer.Option(False, "--force", help="Replace the folder of an earlier 'granular make' "
+                               "(refused if it holds any file not in that package's manifest.json)."),
     json_out: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
 ):
     """Build the whole package: design, plots, specimen, STL, DXF, FE decks, simulation, report.
@@ -49,6 +50,9 @@ def make(
     opts = MakeOptions(pair=pair, chi=chi, radius_mm=radius, thickness_mm=thickness, strain=strain,
                        cells=parse_cells(cells) if cells else None, width_mm=width, height_mm=height,
                        soft=soft, hard=hard, mesh_mm=mesh, simulate=not no_sim, db=db)
+    from ..bundle.build import check_output
+
+    check_output(output, force)   # refused before the progress display starts (checked again at the swap)
     if json_out:
         summary = build_package(opts, output, force=force)
         return print_json(summary)

@@ -19,7 +19,8 @@ def simulate(
     frames: Optional[Path] = typer.Option(None, "--frames", help="Write snapshots into this folder."),
     frame_format: str = typer.Option("png", "--frame-format", help="Snapshot format: png or svg."),
     animate: Optional[Path] = typer.Option(None, "--animate", help="Write an animated GIF of the snapshots."),
-    force: bool = typer.Option(False, "--force", help="Overwrite existing frames / GIF."),
+    force: bool = typer.Option(False, "--force", help="Replace earlier frames (the folder must hold only "
+                               "frame_NNN.png/.svg files) / overwrite the GIF."),
 ):
     """Simulate the scene: effects used, time share of each, σ_eng(ε), pairing of the hard discs.
 
@@ -27,7 +28,7 @@ def simulate(
     """
     from ..documents import load_document
     from ..errors import InputError
-    from ..files import check_writable, ensure_dir, write_bytes
+    from ..files import check_writable, write_bytes
     from ..sim import simulate as run
 
     if frame_format not in ("png", "svg"):
@@ -37,8 +38,10 @@ def simulate(
         if animate.suffix.lower() != ".gif":
             raise InputError(f"--animate {str(animate)!r}: the animation is a .gif file")
         check_writable(animate, force=force)
-    if frames is not None and frames.exists() and not force and any(frames.glob(f"frame_*.{frame_format}")):
-        raise InputError(f"--frames {str(frames)!r} already holds frames; pass --force to overwrite them")
+    if frames is not None:
+        from ..sim.snapshots import check_frames
+
+        check_frames(frames, force=force)   # before the run: earlier frames need --force, foreign files refuse it
     with progress_bar(f"simulate {scene_file.name}", detail=True) as bar:
         task = bar.add_task("", total=1.0)
         result = run(sc, progress=lambda f, text: bar.update(task, completed=f, description=text))
@@ -56,13 +59,9 @@ def simulate(
         images[0].save(buf, format="GIF", save_all=True, append_images=images[1:], duration=400, loop=0)
         write_bytes(animate, buf.getvalue(), force=force)
     if frames is not None:
-        from ..sim.snapshots import snapshot
+        from ..sim.snapshots import write_frames
 
-        ensure_dir(frames)
-        for i in range(len(result.frames)):
-            path = frames / f"frame_{i:03d}.{frame_format}"
-            write_bytes(path, snapshot(result, i, frame_format), force=force)
-            written.append(str(path))
+        written = [str(p) for p in write_frames(result, frames, frame_format, force=force)]
     if json_out:
         out = result.to_dict()
         out["frames"] = written

@@ -39,7 +39,8 @@ def sweep(
     """
     from ..errors import InputError
     from ..files import check_writable
-    from ..sweep import ENGINES, make_cases, parse_range, run_sweep
+    from ..sweep import ENGINES, ResultsFile, make_cases, parse_range
+    from ..sweep.runner import check_scheduler, connect_scheduler
 
     check_finite("--strain", strain)
     if engine not in ENGINES:
@@ -47,6 +48,8 @@ def sweep(
     if workers < 0:
         raise InputError(f"--workers {workers} must be ≥ 0")
     check_finite("--mesh", mesh, positive=True)
+    if scheduler is not None and not decks_only:
+        check_scheduler(scheduler)
     cases = make_cases(pair, parse_range(chi), strain=strain, engine=engine,
                        thetas=parse_range(theta, "--theta") if theta else None, cells=parse_cells(cells),
                        mesh_mm=mesh, mu=mu)
@@ -60,10 +63,23 @@ def sweep(
                                f"run_array.sbatch into {output}/  (submit: cd {output} && sbatch run_array.sbatch)")
     if output.exists():
         check_writable(output, force=True)
+        ResultsFile(output).rows()      # a folder, binary or foreign file: one error before any case runs
     else:
         check_writable(output)
+    # connect before the progress bar starts: an unreachable scheduler is one line on stderr
+    client = connect_scheduler(scheduler) if scheduler is not None else None
+    try:
+        return _run(cases, output, workers, scheduler, db, client, json_out)
+    finally:
+        if client is not None:
+            client.close()
+
+
+def _run(cases, output: Path, workers: int, scheduler, db, client, json_out: bool):
+    from ..sweep import run_sweep
+
     if json_out:
-        stats = run_sweep(cases, output, workers=workers, scheduler=scheduler, db=db)
+        stats = run_sweep(cases, output, workers=workers, scheduler=scheduler, db=db, client=client)
         return print_json({"results": str(output), **stats})
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -75,7 +91,8 @@ def sweep(
             note = f"χ={float(row['chi']):.4f} " + ("FAILED" if row.get("error") else f"transformed={row.get('transformed')}")
             prog.update(task, completed=len(cases) - todo + done, last=note)
 
-        stats = run_sweep(cases, output, workers=workers, scheduler=scheduler, db=db, on_done=on_done)
+        stats = run_sweep(cases, output, workers=workers, scheduler=scheduler, db=db, on_done=on_done,
+                          client=client)
         prog.update(task, completed=len(cases))
     console().print(f"{stats['ran']} cases run ({stats['failed']} failed), {stats['skipped']} already in {output}")
 

@@ -13,13 +13,17 @@ from .common import check_finite, console, print_json, progress_bar
 __all__ = ["register"]
 
 
-def _run_deck(deck: Path, timeout: float, threads: int, json_out: bool):
-    from ..decks import read_meta, run_deck
+def _run_deck(deck: Path, timeout: float, threads: int, json_out: bool, force: bool):
+    from ..decks import run_deck
+    from ..decks.run import check_deck
 
-    read_meta(deck)  # a missing or foreign file fails here, before the progress display starts
+    # a missing file, a folder, a foreign or cut-short deck, or earlier results without --force
+    # fail here, before the progress display starts (run_deck checks them again)
+    check_deck(deck, force=force)
     with progress_bar(f"ccx {deck.name}") as bar:
         task = bar.add_task("ccx", total=1.0)
-        res = run_deck(deck, timeout_s=timeout, threads=threads, progress=lambda f: bar.update(task, completed=f))
+        res = run_deck(deck, timeout_s=timeout, threads=threads, force=force,
+                       progress=lambda f: bar.update(task, completed=f))
     if json_out:
         print_json(res.to_dict())
     else:
@@ -105,7 +109,8 @@ def verify(
     cells: str = typer.Option("1x1", "--cells", help="With 'refine': primitive cells M1xM2."),
     strain: float = typer.Option(-0.2, "--strain", help="With 'refine': final strain of each run."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="With 'refine': write a PNG of σ against elements and time."),
-    force: bool = typer.Option(False, "--force", help="Overwrite the plot file."),
+    force: bool = typer.Option(False, "--force", help="Replace the result files (.dat, .frd, .log, .sta, .cvg, "
+                               ".12d) of an earlier run beside the deck, or the --plot file."),
     json_out: bool = typer.Option(False, "--json", help="Print one JSON document (strain, stress_MPa, converged, ...)."),
 ):
     """Run a deck in CalculiX (ccx) and read σ_eng(ε), P̄(ε) (or the plate force of a full
@@ -123,7 +128,7 @@ def verify(
         return _refine(design, sizes, cells, strain, timeout, threads, json_out, plot, force)
     if design is not None:
         raise InputError(f"unexpected argument {str(design)!r}: 'granular verify DECK' takes one deck")
-    _run_deck(Path(target), timeout, threads, json_out)
+    _run_deck(Path(target), timeout, threads, json_out, force)
 
 
 def register(app: typer.Typer) -> None:

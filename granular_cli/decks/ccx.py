@@ -17,9 +17,13 @@ from pathlib import Path
 from typing import Callable
 
 from .. import BLAS_THREAD_VARS
-from ..errors import InputError, SolverError
+from ..errors import InputError, OutputError, SolverError
 
-__all__ = ["CcxRun", "find_ccx", "run_ccx", "DEFAULT_TIMEOUT_S", "DEFAULT_STALL_S"]
+__all__ = ["CcxRun", "find_ccx", "run_ccx", "check_deck_path", "RESULT_SUFFIXES", "DEFAULT_TIMEOUT_S",
+           "DEFAULT_STALL_S"]
+
+#: the files a ccx run writes beside ``JOB.inp`` (``JOB.log`` is its screen output)
+RESULT_SUFFIXES = (".dat", ".frd", ".log", ".sta", ".cvg", ".12d")
 
 DEFAULT_TIMEOUT_S = 1800.0
 #: the hang: no new increment in this long (a healthy increment of a 2×2 cell takes < 60 s)
@@ -73,25 +77,42 @@ def _last_sta_time(sta: Path) -> float:
     return 0.0
 
 
-def run_ccx(deck: Path, *, threads: int = 2, timeout_s: float = DEFAULT_TIMEOUT_S,
-            stall_s: float = DEFAULT_STALL_S, total_time: float = 1.0,
-            progress: Callable[[float], None] | None = None) -> CcxRun:
-    """Run ``ccx`` on ``deck`` (``JOB.inp``) in its folder; results land beside it.
-
-    ``progress(fraction)`` is called as increments complete.  Raises ``SolverError`` only
-    when ccx cannot be started; a failed run returns ``converged=False`` with the reason.
-    """
+def check_deck_path(deck: Path) -> Path:
+    """Refuse (``InputError``, one line) a deck that is not an existing ``.inp`` file."""
     deck = Path(deck)
     if deck.suffix.lower() != ".inp":
         raise InputError(f"deck {str(deck)!r} must be an .inp file")
     if not deck.exists():
         raise InputError(f"deck {str(deck)!r} does not exist")
+    if deck.is_dir():
+        raise InputError(f"deck {str(deck)!r} is a folder; give a CalculiX .inp file "
+                         "(from 'granular deck abaqus ... --dialect calculix')")
+    if not deck.is_file():
+        raise InputError(f"deck {str(deck)!r} is not a regular file; give a CalculiX .inp file")
+    return deck
+
+
+def run_ccx(deck: Path, *, threads: int = 2, timeout_s: float = DEFAULT_TIMEOUT_S,
+            stall_s: float = DEFAULT_STALL_S, total_time: float = 1.0,
+            progress: Callable[[float], None] | None = None, force: bool = False) -> CcxRun:
+    """Run ``ccx`` on ``deck`` (``JOB.inp``) in its folder; results land beside it.
+
+    Result files of an earlier run there (``RESULT_SUFFIXES``) are replaced only with
+    ``force`` (else ``OutputError``); ``run_deck`` runs a copy in a fresh folder instead.
+    ``progress(fraction)`` is called as increments complete.  Raises ``SolverError`` only
+    when ccx cannot be started; a failed run returns ``converged=False`` with the reason.
+    """
+    deck = check_deck_path(deck)
     exe = find_ccx()
     if exe is None:
         raise SolverError("ccx (CalculiX) is not installed; install it with 'apt-get install calculix-ccx'")
     job = deck.with_suffix("")
-    for ext in (".dat", ".frd", ".sta", ".cvg", ".12d"):
-        job.with_suffix(ext).unlink(missing_ok=True)
+    existing = [job.with_suffix(ext) for ext in RESULT_SUFFIXES if job.with_suffix(ext).exists()]
+    if existing and not force:
+        raise OutputError(f"{str(existing[0])!r} exists (results of an earlier run of {deck.name}); "
+                          "pass --force to replace them")
+    for p in existing:
+        p.unlink(missing_ok=True)
     # every thread knob ccx builds may read (SPOOLES/PARDISO, OpenBLAS/MKL): the granular command
     # sets the BLAS ones to 1 for itself (one_blas_thread), and they must not hold CalculiX to one
     env = dict(os.environ, CCX_NPROC_EQUATION_SOLVER=str(threads), **{v: str(threads) for v in BLAS_THREAD_VARS})

@@ -8,6 +8,7 @@
 
 from __future__ import annotations
 
+import shutil
 import tempfile
 from pathlib import Path
 from typing import Callable
@@ -19,33 +20,141 @@ from .full_specimen import full_specimen_deck
 from .specimen_result import SpecimenResult, read_specimen_result
 from .unit_cell import unit_cell_deck
 
-__all__ = ["run_deck", "run_unit_cell", "run_full_specimen"]
+__all__ = ["run_deck", "check_deck", "run_unit_cell", "run_full_specimen"]
 
 
 def run_deck(deck: Path, *, timeout_s: float = DEFAULT_TIMEOUT_S, stall_s: float = DEFAULT_STALL_S,
-             threads: int = 2, progress: Callable[[float], None] | None = None) -> CellResult | SpecimenResult:
+             threads: int = 2, progress: Callable[[float], None] | None = None,
+             force: bool = False) -> CellResult | SpecimenResult:
     """Run ccx on a granular ``deck``: a ``CellResult`` for a periodic cell, a
     ``SpecimenResult`` for the full specimen (its meta says ``model: full``).
 
-    A run that stops early still returns what it reached, with ``converged=False`` and
-    the reason in ``message``; ``SolverError`` only when nothing can be read."""
-    from ..errors import OutputError, SolverError
+    ccx runs on a copy of the deck in a hidden folder beside it; its result files
+    (``JOB.dat``, ``.frd``, ``.log``, ``.sta``, ``.cvg``, ``.12d``) are moved next to the
+    deck only when they can be read, over the results of an earlier run only with ``force``
+    (else ``OutputError`` before ccx starts).  A run that stops early still returns what it
+    reached, with ``converged=False`` and the reason in ``message``.  When nothing can be
+    read, only ``JOB.log`` is kept beside the deck and ``InputError`` (ccx rejected the
+    deck) or ``SolverError`` is raised.  A deck cut short (fewer ``*END STEP`` cards than its
+    steps) is refused before ccx starts."""
+    from ..errors import InputError, OutputError, SolverError
+    from .ccx import RESULT_SUFFIXES
+
+    deck = Path(deck)
+    meta = check_deck(deck, force=force)
+    total = float(sum(meta.get("periods", [1.0])))
+    try:
+        work = Path(tempfile.mkdtemp(prefix=f".{deck.stem}.ccx-", dir=deck.parent))
+    except OSError as exc:
+        raise OutputError(f"cannot write beside the deck in {str(deck.parent)!r}: {exc.strerror or exc}") from None
+    try:
+        job = work / (deck.stem + ".inp")
+        shutil.copyfile(deck, job)
+        run = run_ccx(job, timeout_s=timeout_s, stall_s=stall_s, threads=threads, total_time=total,
+                      progress=progress)
+        reader = read_specimen_result if meta.get("model") == "full" else read_cell_result
+        try:
+            result = reader(job, converged=run.converged, message=run.message, wall_s=run.wall_s)
+        except OutputError as exc:
+            errors = _ccx_errors(job.with_suffix(".log"))
+            try:
+                log = _move_beside(job.with_suffix(".log"), deck, force)   # the one file that says why
+            except OutputError:
+                log = None
+            kept = f"; ccx's output is in {str(log)!r}" if log is not None else ""
+            if run.status == "error" and errors:
+                raise InputError(f"ccx rejected deck {str(deck)!r}: {errors[0][:200]}{kept}") from None
+            raise SolverError(f"{run.message}; no results to read ({exc}){kept}") from None
+        if not force:
+            for ext in RESULT_SUFFIXES:
+                if job.with_suffix(ext).exists() and deck.with_suffix(ext).exists():
+                    raise OutputError(f"{str(deck.with_suffix(ext))!r} appeared while ccx ran; "
+                                      "pass --force to replace it")
+        for ext in RESULT_SUFFIXES:
+            _move_beside(job.with_suffix(ext), deck, force)
+        return result
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def check_deck(deck: Path, *, force: bool = False) -> dict:
+    """Everything ``run_deck`` refuses before ccx starts (``InputError`` / ``OutputError``, one line):
+    not an existing .inp file, no granular meta, not the calculix dialect, cut short, or result
+    files of an earlier run beside it (without ``force``).  Returns the deck's meta."""
+    from ..errors import InputError, OutputError
+    from .ccx import RESULT_SUFFIXES, check_deck_path
     from .deck import read_meta
 
-    meta = read_meta(Path(deck))
+    deck = check_deck_path(Path(deck))
+    meta = read_meta(deck)
     if meta.get("dialect") != "calculix":
-        from ..errors import InputError
-
         raise InputError(f"deck {str(deck)!r} is in the {meta.get('dialect')!r} dialect; ccx needs one written "
                          "with --dialect calculix")
-    total = float(sum(meta.get("periods", [1.0])))
-    run = run_ccx(Path(deck), timeout_s=timeout_s, stall_s=stall_s, threads=threads, total_time=total,
-                  progress=progress)
-    reader = read_specimen_result if meta.get("model") == "full" else read_cell_result
+    _check_complete(deck, meta)
+    existing = [deck.with_suffix(ext) for ext in RESULT_SUFFIXES if deck.with_suffix(ext).exists()]
+    if existing and not force:
+        raise OutputError(f"{str(existing[0])!r} exists (results of an earlier run of {deck.name}); "
+                          "pass --force to replace them")
+    return meta
+
+
+def _check_complete(deck: Path, meta: dict) -> None:
+    """Refuse a deck cut short: every step it declares must end with ``*END STEP``, and it ends with one."""
+    from ..errors import InputError
+
+    text = deck.read_text(encoding="utf-8", errors="replace")
+    cards = [ln.strip().upper() for ln in text.splitlines() if ln.startswith("*") and not ln.startswith("**")]
+    starts = sum(c.startswith("*STEP") for c in cards)
+    ends = sum(c.startswith("*END STEP") for c in cards)
+    periods = meta.get("periods")
+    want = len(periods) if isinstance(periods, list) and periods else max(starts, 1)
+    if not cards or not cards[-1].startswith("*END STEP") or starts != want or ends != want:
+        last = cards[-1].split(",")[0] if cards else "no keyword card"
+        raise InputError(f"deck {str(deck)!r} is incomplete: {ends} of its {want} step(s) end with *END STEP "
+                         f"(last card: {last}); was it cut short? Write it again with 'granular deck'")
+
+
+def _ccx_errors(log: Path) -> list[str]:
+    """ccx's ``*ERROR`` messages in ``log``, each with its detail line (ccx writes it on the next line)."""
     try:
-        return reader(Path(deck), converged=run.converged, message=run.message, wall_s=run.wall_s)
-    except OutputError as exc:
-        raise SolverError(f"{run.message}; no results to read ({exc})") from None
+        lines = log.read_text(errors="replace").splitlines()
+    except OSError:
+        return []
+    out = []
+    for i, ln in enumerate(lines):
+        if "*ERROR" in ln:
+            msg = ln.strip().rstrip(":")
+            nxt = lines[i + 1].strip() if i + 1 < len(lines) else ""
+            if nxt and not nxt.startswith("*"):
+                msg += ": " + nxt
+            out.append(" ".join(msg.split()))
+    return out
+
+
+def _move_beside(src: Path, deck: Path, force: bool) -> Path | None:
+    """Move ``src`` (a result of the copy's run) next to ``deck`` under the same name; never over
+    a file without ``force``.  Returns where it went, or None when there was nothing to move."""
+    import os
+
+    from ..errors import OutputError
+
+    if not src.exists():
+        return None
+    dst = deck.parent / src.name
+    if force:
+        os.replace(src, dst)
+        return dst
+    try:
+        os.link(src, dst)
+    except FileExistsError:
+        raise OutputError(f"{str(dst)!r} appeared while ccx ran; pass --force to replace it") from None
+    except OSError:                      # no hard links here
+        if dst.exists():
+            raise OutputError(f"{str(dst)!r} appeared while ccx ran; pass --force to replace it") from None
+        os.replace(src, dst)
+        return dst
+    os.unlink(src)
+    return dst
 
 
 def run_unit_cell(design, *, workdir: Path | None = None, timeout_s: float = DEFAULT_TIMEOUT_S,
@@ -75,5 +184,5 @@ def _run_text(text: str, name: str, workdir: Path | None, **run_options):
     """Write a rendered deck as ``name`` into ``workdir`` (kept) or a temporary folder (removed) and run it."""
     if workdir is None:
         with tempfile.TemporaryDirectory(prefix="granular-ccx-") as tmp:
-            return run_deck(write_text(Path(tmp) / name, text), **run_options)
-    return run_deck(write_text(Path(workdir) / name, text, force=True), **run_options)
+            return run_deck(write_text(Path(tmp) / name, text), force=True, **run_options)
+    return run_deck(write_text(Path(workdir) / name, text, force=True), force=True, **run_options)

@@ -286,6 +286,15 @@ def print_set(specimen: Specimen, chord_error_mm: float = DEFAULT_CHORD_ERROR_MM
               margin_mm: float = DEFAULT_MARGIN_MM) -> PrintSet:
     """Shapes, template meshes and plate layouts of a specimen (meshes of plates are built on demand)."""
     shapes = part_shapes(specimen, chord_error_mm)
+    for s in shapes:
+        # a damaged outline (a NaN or infinite point) would give an empty or broken prism
+        if len(s.polygon) < 3 or not np.isfinite(s.polygon).all():
+            pid = specimen.parts[int(s.members[0])].id
+            raise InputError(f"part {pid} ({s.name}) has an outline with a non-finite point or fewer than 3 "
+                             "points; the specimen document is damaged: write it again with 'granular specimen'")
+    if not math.isfinite(specimen.thickness_mm) or specimen.thickness_mm <= 0:
+        raise InputError(f"specimen thickness_mm = {specimen.thickness_mm} is not a positive length; "
+                         "the specimen document is damaged: write it again with 'granular specimen'")
     templates = [prism(s.polygon, specimen.thickness_mm) for s in shapes]
     plates = layout_plates(shapes, tray_mm, spacing_mm, margin_mm)
     segments = {}

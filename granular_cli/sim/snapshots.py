@@ -7,10 +7,16 @@ the periodic images of the cell's neighbours are drawn faded so the pattern read
 from __future__ import annotations
 
 import io
+import os
+import re
+from pathlib import Path
 
 import numpy as np
 
-__all__ = ["snapshot_png", "snapshot"]
+__all__ = ["snapshot_png", "snapshot", "frame_name", "check_frames", "write_frames"]
+
+#: the names ``write_frames`` gives (and the only files ``--force`` ever removes)
+FRAME_RE = re.compile(r"frame_\d{3,}\.(png|svg)")
 
 
 def snapshot(result, index: int, fmt: str = "png", images: int = 1) -> bytes:
@@ -57,3 +63,85 @@ def snapshot(result, index: int, fmt: str = "png", images: int = 1) -> bytes:
 
 def snapshot_png(result, index: int) -> bytes:
     return snapshot(result, index, "png")
+
+
+def frame_name(index: int, fmt: str) -> str:
+    return f"frame_{index:03d}.{fmt}"
+
+
+def _frames_and_others(folder: Path, ignore: Path | None = None) -> tuple[list[Path], list[str]]:
+    frames, others = [], []
+    for p in sorted(folder.iterdir()):
+        if ignore is not None and p.name == ignore.name:
+            continue
+        if FRAME_RE.fullmatch(p.name) and p.is_file() and not p.is_symlink():
+            frames.append(p)
+        else:
+            others.append(p.name + ("/" if p.is_dir() and not p.is_symlink() else ""))
+    return frames, others
+
+
+def check_frames(folder: Path, *, force: bool = False, _staging: Path | None = None) -> None:
+    """Refuse (one line) before any work unless snapshots may go into ``folder``.
+
+    Without ``force`` it must hold no frames yet (other files may stay beside them); with
+    ``force`` it must hold nothing but frames an earlier run wrote (``frame_NNN.png|svg``),
+    which the new run replaces, so no old frame of another run or format survives."""
+    from ..errors import InputError, OutputError
+
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise OutputError(f"--frames {str(folder)!r} is a file; give a folder")
+    if not folder.exists():
+        return
+    frames, others = _frames_and_others(folder, _staging)
+    if frames and not force:
+        raise InputError(f"--frames {str(folder)!r} already holds frames ({frames[0].name}); "
+                         "pass --force to replace them")
+    if force and others:
+        raise OutputError(f"--frames {str(folder)!r} holds {others[0]!r}, which granular simulate did not write; "
+                          "--force replaces only a folder of frame_NNN.png/.svg files: move it away or give "
+                          "another folder")
+
+
+def write_frames(result, folder: Path, fmt: str = "png", *, force: bool = False) -> list[Path]:
+    """Every frame of ``result`` as ``folder/frame_NNN.fmt``: all of them or none.
+
+    The frames are drawn into a staging folder and moved in once all are done; with
+    ``force`` the earlier frames (either format) that the new run does not rewrite are
+    removed, and nothing else ever is (``check_frames``)."""
+    from ..bundle.folder import merge_into, new_staging, put_in_place, remove_staging
+    from ..errors import InputError, OutputError
+
+    if fmt not in ("png", "svg"):
+        raise InputError(f"--frame-format = {fmt!r}; valid: png, svg")
+    folder = Path(folder)
+    check_frames(folder, force=force)
+    target = Path(os.path.abspath(folder))
+    fresh = not target.exists()
+    staging = new_staging(target, inside=not fresh)
+    try:
+        names = []
+        for i in range(len(result.frames)):
+            name = frame_name(i, fmt)
+            (staging / name).write_bytes(snapshot(result, i, fmt))
+            names.append(name)
+        if fresh:
+            put_in_place(staging, target, force=False, reader=lambda doc: None, writer="granular simulate",
+                         shown=str(folder))
+        else:
+            check_frames(folder, force=force, _staging=staging)   # again: drawing took a while
+            old = _frames_and_others(target, staging)[0]
+            merge_into(staging, target, force=force)
+            keep = set(names)
+            for p in old:
+                if p.name not in keep:
+                    p.unlink(missing_ok=True)
+    except OSError as exc:
+        if isinstance(exc, OutputError):
+            raise
+        raise OutputError(f"cannot write frames into {str(folder)!r}: {exc.strerror or exc}") from None
+    finally:
+        if staging.exists():
+            remove_staging(staging)
+    return [folder / n for n in names]

@@ -51,13 +51,20 @@ def write_decks(cases: list[Case], out: Path, *, dialect: str = "abaqus", mesh_m
     ``run_array.sbatch``.  Nothing is written if any case fails to render (all or nothing)."""
     from ..decks import unit_cell_deck
     from ..errors import InputError, OutputError
-    from ..files import ensure_dir, write_text
+    from ..files import check_writable, ensure_dir, write_text
 
     if dialect not in ("abaqus", "calculix"):
         raise InputError(f"--dialect {dialect!r} is unknown (valid: abaqus, calculix)")
     out = Path(out)
-    if out.exists() and any(out.iterdir()) and not force:
+    if out.exists() and not out.is_dir():
+        raise OutputError(f"output {str(out)!r} is a file; with --decks-only give a folder (new or empty)")
+    try:
+        non_empty = out.exists() and any(out.iterdir())
+    except OSError as exc:
+        raise OutputError(f"cannot read output folder {str(out)!r}: {exc.strerror or exc.__class__.__name__}") from None
+    if non_empty and not force:
         raise OutputError(f"output folder {str(out)!r} is not empty; pass --force to write into it")
+    check_writable(out / "cases.txt", force=True)   # an unwritable folder: refused before any deck renders
     rendered = []
     for c in cases:  # render all first: a bad case stops the run before any file exists
         deck = unit_cell_deck(case_design(c), cells=c.cells, mesh_mm=mesh_mm, dialect=dialect)

@@ -12,7 +12,7 @@ import json
 import os
 from pathlib import Path
 
-from ..errors import InputError
+from ..errors import InputError, OutputError
 
 __all__ = ["COLUMNS", "ResultsFile"]
 
@@ -26,16 +26,32 @@ class ResultsFile:
     def __init__(self, path: Path):
         self.path = Path(path)
         if self.path.exists():
-            with open(self.path, newline="", encoding="utf-8") as fh:
-                header = fh.readline().strip()
+            header = self._read_text(first_line=True).strip()
             if header and tuple(header.split(",")) != COLUMNS:
                 raise InputError(f"{str(self.path)!r} is not a granular sweep results file (its columns differ); "
                                  "give a CSV written by granular sweep, or a new file name for a new sweep")
 
+    def _read_text(self, first_line: bool = False) -> str:
+        """The file's text (or its first line), with one clear error for a folder, an unreadable
+        or a binary file."""
+        what = "give a CSV written by granular sweep, or a new file name for a new sweep"
+        if self.path.is_dir():
+            raise InputError(f"{str(self.path)!r} is a directory, not a granular sweep results file; {what}")
+        try:
+            # the header as before (newline=""); the whole text as read_text() reads it
+            with open(self.path, newline="" if first_line else None, encoding="utf-8") as fh:
+                return fh.readline() if first_line else fh.read()
+        except UnicodeDecodeError:
+            raise InputError(f"{str(self.path)!r} is not a granular sweep results file (not UTF-8 text); "
+                             f"{what}") from None
+        except OSError as exc:
+            raise InputError(f"cannot read {str(self.path)!r}: {exc.strerror or exc.__class__.__name__}; "
+                             f"{what}") from None
+
     def rows(self) -> list[dict]:
         if not self.path.exists():
             return []
-        text = self.path.read_text(encoding="utf-8")
+        text = self._read_text()
         if text and not text.endswith("\n"):  # killed mid-row: drop the partial line
             text = text[: text.rfind("\n") + 1]
         out = []
@@ -48,6 +64,12 @@ class ResultsFile:
         return {r["case_id"] for r in self.rows()}
 
     def append(self, row: dict) -> None:
+        try:
+            self._append(row)
+        except OSError as exc:
+            raise OutputError(f"cannot write {str(self.path)!r}: {exc.strerror or exc.__class__.__name__}") from None
+
+    def _append(self, row: dict) -> None:
         new = not self.path.exists() or self.path.stat().st_size == 0
         if self.path.exists():
             # a partial last line from a killed run would merge with this row: cut it first
