@@ -168,8 +168,10 @@ def add(
         raise InputError(f"cannot read {str(file)!r}: {exc.strerror}") from None
     except UnicodeDecodeError:
         raise InputError(f"{str(file)!r} is not a UTF-8 text (TOML) file") from None
-    materials = materials_from_document(parse_toml(text, str(file)), str(file))
+    doc = parse_toml(text, str(file))
+    materials = materials_from_document(doc, str(file))
     with _open(db) as d:
+        _check_contacts(doc.get("contact", []), d.contacts(), str(file))
         written = d.add_many(materials, replace=replace)
     unsourced = [m.name for m in materials if not m.sourced and m.name in written]
     if json_out:
@@ -178,6 +180,30 @@ def add(
     out.print(f"added {', '.join(written)}" if written else "nothing to add (all entries already present)")
     if unsourced:
         out.print(f"[yellow]warning:[/] no source given for {', '.join(unsourced)} (listed as UNSOURCED)")
+
+
+def _check_contacts(entries, known, where: str) -> None:
+    """``[[contact]]`` tables of a file given to ``add`` (an export carries them): each is checked,
+    and one the database does not already hold with the same μ is refused — ``add`` adds
+    materials, not contact pairs, and must not drop one silently."""
+    from pydantic import ValidationError
+
+    from ..materials.contacts import pair_key, parse_contact
+
+    if not isinstance(entries, list):
+        raise InputError(f"{where}: 'contact' must be an array of tables ([[contact]])")
+    table = {pair_key(c.kind): c.mu for c in known}
+    for i, entry in enumerate(entries):
+        try:
+            pair = parse_contact(entry)
+        except (MaterialError, ValidationError) as exc:
+            raise InputError(f"{where}, contact {i + 1}: {exc}".splitlines()[0]) from None
+        have = table.get(pair_key(pair.kind))
+        if have != pair.mu:
+            raise InputError(f"{where}, contact {i + 1}: {pair.kind} μ = {pair.mu:g} is not in the contact table "
+                             f"({'μ = ' + format(have, 'g') if have is not None else 'no such pair'}); "
+                             "'materials add' adds materials only — contact pairs stay as shipped "
+                             "(materials/contacts.toml)")
 
 
 @sub.command("remove")

@@ -103,3 +103,24 @@ def test_corrupt_db_option_one_line_untouched(cli, tmp_path):
     before = bad.read_bytes()
     one_line_error(cli("materials", "list", "--db", bad), "not a materials database", "left untouched")
     assert bad.read_bytes() == before
+
+
+@pytest.mark.parametrize("contact, fragment", [('a = "particle"\nb = "zed"\nmu = 0.7\n', "no such pair"),
+                                               ('a = "particle"\nb = "particle"\nmu = 0.3\n', "μ = 0.1"),
+                                               ('a = "particle"\nb = "fixture"\nmu = nan\n', "mu = nan")])
+def test_add_refuses_contact_pairs_it_would_drop(cli, tmp_path, contact, fragment):
+    """``materials add`` adds materials only: a ``[[contact]]`` table it does not already hold with
+    the same μ (or a bad one) is refused in one line and nothing is added — it was dropped silently."""
+    f = tmp_path / "with-contact.toml"
+    f.write_text("[[material]]\n" + RUBBER + "\n[[contact]]\n" + contact)
+    one_line_error(cli("materials", "add", f), "contact 1", fragment)
+    assert "Rubber X" not in cli("materials", "list").stdout
+
+
+def test_an_export_with_its_contact_table_adds_back(cli, tmp_path):
+    """The export's own ``[[contact]]`` tables (the shipped μ, either kind order) do not stop ``add``."""
+    f = tmp_path / "rubber.toml"
+    f.write_text("[[material]]\n" + RUBBER + '\n[[contact]]\na = "fixture"\nb = "particle"\nmu = 0.1\n')
+    r = cli("materials", "add", f, "--json")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["added"] == ["Rubber X"]
