@@ -19,12 +19,14 @@ import os
 import shutil
 import stat
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Callable
 
 from ..errors import OutputError
 
 __all__ = [
+    "staged",
     "MANIFEST", "make_manifest_files", "stl_manifest_files", "first_foreign", "check_target",
     "new_staging", "put_in_place", "merge_into", "remove_staging",
 ]
@@ -182,6 +184,23 @@ def new_staging(target: Path, *, inside: bool = False) -> Path:
 
 def remove_staging(staging: Path) -> None:
     shutil.rmtree(staging, ignore_errors=True)
+
+
+@contextmanager
+def staged(target: Path, *, inside: bool = False, what: str = "write into", shown: str | None = None):
+    """A staging folder (``new_staging``) for the body of a ``with``; removed afterwards whatever
+    happens, and any OSError in the body other than an ``OutputError`` becomes one:
+    "cannot {what} '{shown or target}': reason"."""
+    staging = new_staging(target, inside=inside)
+    try:
+        yield staging
+    except OSError as exc:
+        if isinstance(exc, OutputError):
+            raise
+        raise OutputError(f"cannot {what} {(shown or str(target))!r}: {exc.strerror or exc}") from None
+    finally:
+        if staging.exists():
+            remove_staging(staging)
 
 
 def _umask_modes(root: Path) -> None:

@@ -41,13 +41,11 @@ def _write_all(output: Path, files: dict, force: bool) -> None:
     then one rename each); the names were checked by ``_check_all`` before any work."""
     import os
 
-    from ..bundle.folder import merge_into, new_staging, put_in_place, remove_staging
-    from ..errors import OutputError
+    from ..bundle.folder import merge_into, put_in_place, staged
 
     target = Path(os.path.abspath(output))
     fresh = not target.exists()
-    staging = new_staging(target, inside=not fresh)
-    try:
+    with staged(target, inside=not fresh, shown=str(output)) as staging:
         for name, data in files.items():
             (staging / name).write_bytes(data)
         if fresh:
@@ -55,13 +53,6 @@ def _write_all(output: Path, files: dict, force: bool) -> None:
                          shown=str(output))
         else:
             merge_into(staging, target, force=force)
-    except OSError as exc:
-        if isinstance(exc, OutputError):
-            raise
-        raise OutputError(f"cannot write into {str(output)!r}: {exc.strerror or exc}") from None
-    finally:
-        if staging.exists():
-            remove_staging(staging)
 
 
 _STL_WRITER = "granular export stl"
@@ -75,7 +66,7 @@ def _write_stl_folder(output: Path, ps, summary: dict, force: bool) -> None:
     Without ``force`` a folder holding other files is written into, never over a file."""
     import hashlib
 
-    from ..bundle.folder import check_target, merge_into, new_staging, put_in_place, remove_staging, stl_manifest_files
+    from ..bundle.folder import check_target, merge_into, put_in_place, staged, stl_manifest_files
     from ..errors import OutputError
 
     names = summary["files"]
@@ -89,8 +80,7 @@ def _write_stl_folder(output: Path, ps, summary: dict, force: bool) -> None:
             if (target / n).exists() or (target / n).is_symlink():
                 raise OutputError(f"output {str(output / n)!r} exists, and {str(output)!r} holds files "
                                   f"{_STL_WRITER} did not write, so --force would not replace it: give another folder")
-    staging = new_staging(target, inside=merge)
-    try:
+    with staged(target, inside=merge, shown=str(output)) as staging:
         sums = {}
         for name, data in ps.files():
             p = staging / name
@@ -105,13 +95,6 @@ def _write_stl_folder(output: Path, ps, summary: dict, force: bool) -> None:
         else:
             put_in_place(staging, target, force=force, reader=stl_manifest_files, writer=_STL_WRITER,
                          shown=str(output))
-    except OSError as exc:
-        if isinstance(exc, OutputError):
-            raise
-        raise OutputError(f"cannot write into {str(output)!r}: {exc.strerror or exc}") from None
-    finally:
-        if staging.exists():
-            remove_staging(staging)
 
 
 def _parse_tray(text: str) -> tuple[float, float]:

@@ -58,8 +58,9 @@ def line_contact_force(delta: float, R: float, E: float) -> float:
     return lo
 
 
-def relative_rms(strain, stress, ref_strain, ref_stress, lo: float = -0.2) -> float:
-    """RMS(σ − σ_ref) / RMS(σ_ref) over the reference increments in [lo, 0)."""
+def _on_reference(strain, stress, ref_strain, ref_stress, lo: float):
+    """(ε_ref, our σ interpolated there, σ_ref) over the reference increments in [lo, 0), with the
+    unloaded state σ = 0 at ε = 0 added to ours."""
     e = np.concatenate([[0.0], np.asarray(strain, float)])
     s = np.concatenate([[0.0], np.asarray(stress, float)])
     order = np.argsort(e)
@@ -67,8 +68,13 @@ def relative_rms(strain, stress, ref_strain, ref_stress, lo: float = -0.2) -> fl
     sel = (ref_strain >= lo - 1e-9) & (ref_strain < 0)
     if not sel.any():
         raise ValueError(f"the reference has no increment in [{lo}, 0)")
-    ours = np.interp(ref_strain[sel], e[order], s[order])
-    return float(np.sqrt(np.mean((ours - ref_stress[sel]) ** 2)) / np.sqrt(np.mean(ref_stress[sel] ** 2)))
+    return ref_strain[sel], np.interp(ref_strain[sel], e[order], s[order]), ref_stress[sel]
+
+
+def relative_rms(strain, stress, ref_strain, ref_stress, lo: float = -0.2) -> float:
+    """RMS(σ − σ_ref) / RMS(σ_ref) over the reference increments in [lo, 0)."""
+    _, ours, ref = _on_reference(strain, stress, ref_strain, ref_stress, lo)
+    return float(np.sqrt(np.mean((ours - ref) ** 2)) / np.sqrt(np.mean(ref ** 2)))
 
 
 def difference_shares(strain, stress, ref_strain, ref_stress, edges, lo: float = -0.2) -> np.ndarray:
@@ -76,15 +82,8 @@ def difference_shares(strain, stress, ref_strain, ref_stress, edges, lo: float =
     increments in [lo, 0) that falls in each strain window [edges[k + 1], edges[k]) (``edges``
     decreasing from 0, e.g. (0, −0.06, −0.12, −0.2); the last window is closed at lo).  The
     shares of windows that cover [lo, 0) sum to 1; all are 0 when the curves agree."""
-    e = np.concatenate([[0.0], np.asarray(strain, float)])
-    s = np.concatenate([[0.0], np.asarray(stress, float)])
-    order = np.argsort(e)
-    ref_strain, ref_stress = np.asarray(ref_strain, float), np.asarray(ref_stress, float)
-    sel = (ref_strain >= lo - 1e-9) & (ref_strain < 0)
-    if not sel.any():
-        raise ValueError(f"the reference has no increment in [{lo}, 0)")
-    es = ref_strain[sel]
-    d2 = (np.interp(es, e[order], s[order]) - ref_stress[sel]) ** 2
+    es, ours, ref = _on_reference(strain, stress, ref_strain, ref_stress, lo)
+    d2 = (ours - ref) ** 2
     edges = np.asarray(edges, float)
     out = np.zeros(len(edges) - 1)
     for k in range(len(out)):

@@ -110,8 +110,8 @@ def write_frames(result, folder: Path, fmt: str = "png", *, force: bool = False)
     The frames are drawn into a staging folder and moved in once all are done; with
     ``force`` the earlier frames (either format) that the new run does not rewrite are
     removed, and nothing else ever is (``check_frames``)."""
-    from ..bundle.folder import merge_into, new_staging, put_in_place, remove_staging
-    from ..errors import InputError, OutputError
+    from ..bundle.folder import merge_into, put_in_place, staged
+    from ..errors import InputError
 
     if fmt not in ("png", "svg"):
         raise InputError(f"--frame-format = {fmt!r}; valid: png, svg")
@@ -119,8 +119,7 @@ def write_frames(result, folder: Path, fmt: str = "png", *, force: bool = False)
     check_frames(folder, force=force)
     target = Path(os.path.abspath(folder))
     fresh = not target.exists()
-    staging = new_staging(target, inside=not fresh)
-    try:
+    with staged(target, inside=not fresh, what="write frames into", shown=str(folder)) as staging:
         names = []
         for i in range(len(result.frames)):
             name = frame_name(i, fmt)
@@ -137,11 +136,4 @@ def write_frames(result, folder: Path, fmt: str = "png", *, force: bool = False)
             for p in old:
                 if p.name not in keep:
                     p.unlink(missing_ok=True)
-    except OSError as exc:
-        if isinstance(exc, OutputError):
-            raise
-        raise OutputError(f"cannot write frames into {str(folder)!r}: {exc.strerror or exc}") from None
-    finally:
-        if staging.exists():
-            remove_staging(staging)
     return [folder / n for n in names]
