@@ -210,3 +210,17 @@ def test_results_file_errors_are_granular(tmp_path):
     (tmp_path / "d").mkdir()
     with pytest.raises(GranularError, match="directory"):
         ResultsFile(tmp_path / "d")
+
+
+@pytest.mark.parametrize("args, needle", [(("design", "--soft", "nosuch"), "unknown material 'nosuch'"),
+                                          (("design", "--hard", "nosuch"), "unknown material 'nosuch'"),
+                                          (("design", "--strain", "-0.99"), "[-0.6, 0)"),
+                                          (("sweep", "P8p-P7p", "--chi", "0.4", "--strain", "0.5"), "--strain = 0.5"),
+                                          (("sweep", "P8p-P7p", "--chi", "0.4", "--strain", "0"), "--strain = 0")])
+def test_design_and_sweep_refuse_what_later_steps_would(tmp_path, args, needle):
+    """An unknown material or a strain the decks and scenes refuse is refused by ``design`` (it was
+    written and refused later), and a sweep's bad strain before any case runs (each case used to
+    fail on its own, exit 0): one line, exit 2, no file."""
+    out = tmp_path / ("s.csv" if args[0] == "sweep" else "d.json")
+    _one_line_error(run_cli(*args, "-o", out), needle)
+    assert not out.exists()

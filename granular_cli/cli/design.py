@@ -190,6 +190,9 @@ def design(
         check_finite(name, v)
     if output is not None:
         check_writable(output, force=force)
+    from ..materials import get_material
+
+    soft, hard = get_material(soft).name, get_material(hard).name     # unknown names: one line, before writing
     d = make_design(pair, chi, radius_mm=radius, thickness_mm=thickness, strain=strain, soft=soft, hard=hard)
     for w in d.warnings:
         err_console().print(f"warning: {w}")

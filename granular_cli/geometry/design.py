@@ -58,8 +58,10 @@ def make_design(pair: str = PAPER["pair"], chi: float = PAPER["chi"], *,
     for name, value in (("R", radius_mm), ("T", thickness_mm)):
         if not math.isfinite(value) or value <= 0:
             raise DesignError(f"{name} = {value:g} mm must be a positive length")
-    if not math.isfinite(strain) or not -1 < strain < 0:
-        raise DesignError(f"strain ε = {strain:g} must be compressive, in (-1, 0) (paper: -0.2)")
+    from ..documents import MIN_STRAIN
+
+    if not math.isfinite(strain) or not MIN_STRAIN <= strain < 0:         # what the decks and scenes take
+        raise DesignError(f"strain ε = {strain:g} must be compressive, in [{MIN_STRAIN:g}, 0) (paper: -0.2)")
     p = get_pair(pair)
     chi = p.initial.check_chi(chi)
     p.final.check_chi(chi)

@@ -68,6 +68,10 @@ def make_cases(pair: str, chis: list[float], *, strain: float, engine: str,
         p.final.check_chi(chi)
     if mu is not None and not (np.isfinite(mu) and mu >= 0):
         raise InputError(f"--mu = {mu:g} must be a friction coefficient ≥ 0")
+    from ..documents import MIN_STRAIN
+
+    if not (np.isfinite(strain) and MIN_STRAIN <= strain < 0):         # else every case would fail on its own
+        raise InputError(f"--strain = {strain:g} must be compressive, in [{MIN_STRAIN:g}, 0)")
     ths = thetas if thetas else [None]
     return [Case(p.name, float(c), float(strain), engine, None if t is None else float(t), tuple(cells), mesh_mm,
                  None if mu is None else float(mu))
