@@ -66,10 +66,14 @@ def admits_motion(rows: np.ndarray) -> bool:
     """Is there a motion z (last entry the plate speed, fixed at 1) with rows @ z ≥ 0?"""
     n = rows.shape[1]
     bounds = [(None, None)] * (n - 1) + [(1.0, 1.0)]     # free speeds; a zero objective is never unbounded
-    res = linprog(np.zeros(n), A_ub=-rows, b_ub=np.zeros(len(rows)), bounds=bounds, method="highs")
-    if res.status not in (0, 2):
-        raise RuntimeError(f"jamming LP ended with status {res.status}: {res.message}")
-    return res.status == 0
+    for method in ("highs", "highs-ipm"):
+        # HiGHS' simplex can end "unknown" (status 4) on a nearly degenerate infeasible set — the
+        # paper's rows with 16 random ones added (seed 660, tests/fabrication/test_jamming.py) —
+        # where its interior-point solver decides it
+        res = linprog(np.zeros(n), A_ub=-rows, b_ub=np.zeros(len(rows)), bounds=bounds, method=method)
+        if res.status in (0, 2):
+            return res.status == 0
+    raise RuntimeError(f"jamming LP ended with status {res.status}: {res.message}")
 
 
 def rigid_jamming(specimen: Specimen, tol_mm: float = TOUCH_TOL_MM) -> Jamming:

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from granular_cli.fabrication import make_specimen
@@ -59,6 +59,7 @@ def test_a_half_disc_on_the_bottom_under_a_disc_is_jammed_only_with_both_corners
 
 @settings(max_examples=30, deadline=None)
 @given(seed=st.integers(0, 2**16), extra=st.integers(1, 20))
+@example(seed=660, extra=16)           # HiGHS' simplex ended "unknown" here; admits_motion falls back to its IPM
 def test_more_contacts_never_unjam(paper, seed, extra):
     """Constraints only shrink the set of admissible motions: rows added to a jammed set keep it jammed."""
     rng = np.random.default_rng(seed)
