@@ -35,7 +35,6 @@ solution (soft parts' centre nodes blue, hard discs red), arrows five times thei
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
@@ -219,8 +218,15 @@ def _check_plot_path(path: Path) -> None:
     """Refuse a --plot the run could not write, before the run."""
     if path.suffix.lower() not in (".png", ".svg"):
         _refuse(f"--plot {path}: the figure must be a .png or .svg file")
-    if not path.parent.resolve().is_dir() or not os.access(path.parent.resolve(), os.W_OK) or path.is_dir():
+    from granular_cli.errors import OutputError
+    from granular_cli.files import check_writable
+
+    if not path.parent.resolve().is_dir():
         _refuse(f"--plot {path}: cannot write there (the folder must exist and be writable)")
+    try:
+        check_writable(path, force=True)          # the project's check: a directory, a folder that takes no files
+    except OutputError as exc:
+        _refuse(f"--plot {path}: {exc}")
 
 
 def _plot(path: Path, scene, solves) -> None:

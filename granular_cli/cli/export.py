@@ -26,13 +26,19 @@ def _load(path: Path):
     return load_document(path, expect=("specimen",))
 
 
-def _check_all(folder: Path, names, force: bool) -> list[Path]:
-    """Refuse before any work or write when one target is not writable (no partial output)."""
+def _refuse_a_file(folder: Path) -> None:
+    """An output folder that exists as a file is refused (one line)."""
     from ..errors import OutputError
-    from ..files import check_writable
 
     if folder.exists() and not folder.is_dir():
         raise OutputError(f"output folder {str(folder)!r} is a file; give a folder")
+
+
+def _check_all(folder: Path, names, force: bool) -> list[Path]:
+    """Refuse before any work or write when one target is not writable (no partial output)."""
+    from ..files import check_writable
+
+    _refuse_a_file(folder)
     return [check_writable(folder / n, force=force) for n in names]
 
 
@@ -70,8 +76,7 @@ def _write_stl_folder(output: Path, ps, summary: dict, force: bool) -> None:
     from ..errors import OutputError
 
     names = summary["files"]
-    if output.exists() and not output.is_dir():
-        raise OutputError(f"output folder {str(output)!r} is a file; give a folder")
+    _refuse_a_file(output)
     target = check_target(output, force=force, reader=stl_manifest_files, writer=_STL_WRITER, allow_merge=True)
     # without force an existing folder is empty or holds files of others (check_target): write beside them
     merge = not force and target.exists()

@@ -642,10 +642,14 @@ def test_ccx_reference_refuses_a_bad_jitter_before_running(tmp_path, args, word)
 
 
 @pytest.mark.parametrize("args, word", [(("--mu", "nan"), "--mu nan"), (("--strain", "0.1"), "--strain 0.1"),
-                                        (("--rings", "1"), "--rings 1"), (("--d-strain", "0"), "--d-strain 0.0")])
+                                        (("--rings", "1"), "--rings 1"), (("--d-strain", "0"), "--d-strain 0.0"),
+                                        (("--plot", "x.pdf"), "--plot x.pdf"),
+                                        (("--plot", "/nonexist/x.png"), "--plot /nonexist/x.png"),
+                                        (("--plot", "/proc/x.png"), "--plot /proc/x.png")])
 def test_the_iterations_diagnostic_refuses_bad_input(args, word):
-    """benchmarks/iterations.py: a NaN μ, a tensile strain, one ring or a zero increment: one
-    line on stderr naming the value, exit 2, before any run."""
+    """benchmarks/iterations.py: a NaN μ, a tensile strain, one ring, a zero increment, or a plot
+    of another format or in a folder that is missing or takes no files: one line on stderr
+    naming the value, exit 2, before any run."""
     import subprocess
     import sys
     from pathlib import Path
