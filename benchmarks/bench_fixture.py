@@ -2,7 +2,7 @@
 
 Run:  python benchmarks/bench_fixture.py [--strain -0.2] [--rings 4] [--d-strain 0.02] [--mu 0.1] [--seed 0]
       [--max-iterations 200] [--force-tol 1e-6] [--penalty 100] [--penalty-hard 1000] [--smoothing 1]
-      [--perturbation 0] [--hard-particles deformable] [--friction-passes 1] [--contact-samples 2] [--walls] [--json out.json] [--ccx ccx.json ...]
+      [--perturbation 0] [--hard-particles deformable] [--friction-passes 1] [--contact-samples 2] [--hold 0.01] [--walls] [--json out.json] [--ccx ccx.json ...]
 
 The specimen is ``make_specimen(make_design(), (5, 3))`` (66 hard discs, 27 soft full discs,
 12 halves, 6 segments), the scene ``scene_from_specimen`` with its defaults unless told
@@ -30,6 +30,7 @@ one_blas_thread()                                   # one core; before numpy loa
 import numpy as np  # noqa: E402
 
 from granular_cli.documents import SceneResolution  # noqa: E402
+from granular_cli.errors import InputError  # noqa: E402
 from granular_cli.fabrication import make_specimen  # noqa: E402
 from granular_cli.geometry.design import make_design  # noqa: E402
 from granular_cli.materials import shipped_material  # noqa: E402
@@ -55,6 +56,8 @@ def main() -> None:
                     "friction lagged from its own end (SceneResolution.friction_passes; default the scene's, 0)")
     ap.add_argument("--contact-samples", type=int, default=None, help="arc points per soft boundary segment "
                     "against the rigid hard discs (SceneResolution.contact_samples; default the scene's, 0)")
+    ap.add_argument("--hold", type=float, default=None, help="holding step |ε|: every part's centre held at its "
+                    "affine position to it, as the deck does (default: the scene's, FIXTURE_HOLD_STRAIN; 0: none)")
     ap.add_argument("--perturbation", type=float, default=None, help="seeded jitter, mm (default: the scene's 1e-3)")
     ap.add_argument("--seed", type=int, default=0, help="the jitter's seed")
     ap.add_argument("--hard-particles", choices=("auto", "deformable"), default="auto",
@@ -69,16 +72,10 @@ def main() -> None:
     a = ap.parse_args()
     refs = [_load_ccx(path) for path in a.ccx]           # a bad reference fails before the run, not after
     spec = make_specimen(make_design(), (5, 3))
-    scene = scene_from_specimen(spec, shipped_material("DM60"), shipped_material("VeroWhite"), strain=a.strain,
-                                d_strain=a.d_strain, mu=a.mu, mu_wall=a.mu, seed=a.seed, hard_particles=a.hard_particles,
-                                resolution=SceneResolution(rings=a.rings, max_iterations=a.max_iterations,
-                                                           **{k: v for k, v in (("force_tol", a.force_tol),
-                                                                                 ("penalty", a.penalty),
-                                                                                 ("penalty_hard", a.penalty_hard),
-                                                                                 ("smoothing", a.smoothing),
-                                                                                 ("friction_passes", a.friction_passes),
-                                                                                 ("contact_samples", a.contact_samples))
-                                                              if v is not None}))
+    try:
+        scene = _scene(spec, a)
+    except (InputError, ValueError) as exc:          # a bad option: one line, exit 2 (the scene's own words)
+        _refuse(str(exc).splitlines()[0])
     if a.perturbation is not None:
         scene = scene.model_copy(update={"perturbation_mm": a.perturbation})
     if a.walls:
@@ -133,6 +130,21 @@ def _loading_branch(strain, stress):
     turn = np.flatnonzero(np.diff(e) > 0)                # ε grows again: unloading starts
     end = turn[0] + 1 if len(turn) else len(e)
     return e[:end], s[:end]
+
+
+def _scene(spec, a):
+    """The benchmark's scene: ``scene_from_specimen`` with the options given, its defaults otherwise."""
+    return scene_from_specimen(spec, shipped_material("DM60"), shipped_material("VeroWhite"), strain=a.strain,
+                               d_strain=a.d_strain, mu=a.mu, mu_wall=a.mu, seed=a.seed, hard_particles=a.hard_particles,
+                               **({} if a.hold is None else {"hold_strain": a.hold}),
+                               resolution=SceneResolution(rings=a.rings, max_iterations=a.max_iterations,
+                                                          **{k: v for k, v in (("force_tol", a.force_tol),
+                                                                                ("penalty", a.penalty),
+                                                                                ("penalty_hard", a.penalty_hard),
+                                                                                ("smoothing", a.smoothing),
+                                                                                ("friction_passes", a.friction_passes),
+                                                                                ("contact_samples", a.contact_samples))
+                                                             if v is not None}))
 
 
 def _refuse(message: str) -> None:

@@ -15,7 +15,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from . import __version__
 from .errors import InputError
 
-__all__ = ["Document", "DiscDoc", "CellDoc", "Design", "load_document"]
+__all__ = ["Document", "DiscDoc", "CellDoc", "Design", "load_document", "MIN_SIZE_MM", "MAX_SIZE_MM"]
 
 #: the configuration of every document model: frozen, no unknown fields, and no NaN or ±inf in
 #: any float (JSON's NaN/Infinity would otherwise load and fail later, far from the file)
@@ -23,6 +23,13 @@ DOCUMENT_CONFIG = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
 Positive = Annotated[float, Field(gt=0)]
 Count = Annotated[int, Field(ge=1)]
+
+#: sizes a design may have (R and T, mm): below 0.1 mm no printer makes the particles, above
+#: 1 m no fixture holds them, and far outside both the numbers (areas, meshes) stop meaning anything
+MIN_SIZE_MM = 0.1
+MAX_SIZE_MM = 1000.0
+SIZE_RANGE = f"{MIN_SIZE_MM:g}–{MAX_SIZE_MM:g} mm"
+Size = Annotated[float, Field(ge=MIN_SIZE_MM, le=MAX_SIZE_MM)]
 
 
 def _spanning(a1: tuple[float, float], a2: tuple[float, float], what: str) -> None:
@@ -85,9 +92,9 @@ class Design(Document):
     final: str
     group: str
     chi: float = Field(gt=0, le=1)
-    radius_mm: float = Field(gt=0, description="large (soft) radius R")
+    radius_mm: Size = Field(description=f"large (soft) radius R, {SIZE_RANGE}")
     small_radius_mm: float = Field(gt=0, description="small (hard) radius r = χR")
-    thickness_mm: float = Field(gt=0, description="cylinder length T (out of plane)")
+    thickness_mm: Size = Field(description=f"cylinder length T (out of plane), {SIZE_RANGE}")
     strain: float = Field(lt=0, gt=-1, description="target engineering strain along θ")
     theta_deg: float
     stretches: tuple[Positive, Positive]
@@ -210,7 +217,7 @@ class Specimen(Document):
     period_mm: tuple[Positive, Positive]
     width_mm: float = Field(gt=0)
     height_mm: float = Field(gt=0)
-    thickness_mm: float = Field(gt=0)
+    thickness_mm: Size
     min_piece_mm: float = Field(ge=0)
     soft_material: str
     hard_material: str
@@ -254,19 +261,32 @@ class SceneImperfection(BaseModel):
 
 
 MIN_STRAIN = -0.6     # the most compressive strain a scene may ask for (``granular scene --strain``)
+MAX_HOLD_STRAIN = 0.1    # the longest holding step a scene may ask for (|ε|; the decks' is 0.01)
 MAX_FRICTION_PASSES = 5   # SceneResolution.friction_passes (``granular scene --friction-passes``)
 MAX_CONTACT_SAMPLES = 4   # SceneResolution.contact_samples (``granular scene --contact-samples``)
 
 
 class SceneLoading(BaseModel):
     """F̄app(ε) = I + ε n⊗n along θ (lateral direction held), ε following ``path``
-    from 0 (e.g. (-0.3,) or (-0.3, 0.0) to unload) in steps of at most ``d_strain``."""
+    from 0 (e.g. (-0.3,) or (-0.3, 0.0) to unload) in steps of at most ``d_strain``.
+    ``hold_strain`` > 0: every part's centre is held at its affine position F̄ X until
+    |ε| = hold_strain, then released — the FE decks' holding step (effect ``hold``); the
+    first waypoint must lie beyond it."""
 
     model_config = DOCUMENT_CONFIG
 
     theta_deg: float
     path: tuple[float, ...] = Field(min_length=1)
     d_strain: float = Field(default=0.01, gt=0, le=0.1)
+    hold_strain: float = Field(default=0.0, ge=0.0, lt=MAX_HOLD_STRAIN)
+
+    @model_validator(mode="after")
+    def _hold_before_first_waypoint(self) -> "SceneLoading":
+        if self.hold_strain > 0 and not self.path[0] < -self.hold_strain:
+            raise ValueError(f"hold_strain = {self.hold_strain!r} reaches the first waypoint "
+                             f"{self.path[0]!r}; valid: a hold that ends before it, "
+                             f"0 ≤ hold_strain < {-self.path[0]!r}")
+        return self
 
     @field_validator("path")
     @classmethod

@@ -7,12 +7,13 @@ so an interrupted run leaves either the old file or the new one, never half of o
 from __future__ import annotations
 
 import os
+import stat
 import tempfile
 from pathlib import Path
 
 from .errors import OutputError
 
-__all__ = ["write_bytes", "write_text", "check_writable", "ensure_dir"]
+__all__ = ["write_bytes", "write_text", "check_writable", "ensure_dir", "new_file_mode"]
 
 
 def check_writable(path: Path, *, force: bool = False) -> Path:
@@ -76,8 +77,25 @@ def ensure_dir(path: Path) -> Path:
     return path
 
 
+def new_file_mode(base: int = 0o666) -> int:
+    """The mode ``open()`` or ``mkdir`` would give a new file (``base`` 0o666) or folder (0o777):
+    ``base`` less the process's umask.  (mkstemp and mkdtemp make theirs 0600 and 0700.)"""
+    mask = os.umask(0)
+    os.umask(mask)
+    return base & ~mask
+
+
+def _mode_for(path: Path) -> int:
+    """A replaced file keeps its permission bits; a new one gets the usual ``new_file_mode()``."""
+    try:
+        return stat.S_IMODE(os.stat(path).st_mode)
+    except OSError:
+        return new_file_mode()
+
+
 def write_bytes(path: Path, data: bytes, *, force: bool = False) -> Path:
-    """Write ``data`` to ``path`` atomically (temp file + rename)."""
+    """Write ``data`` to ``path`` atomically (temp file + rename), with the mode a plain write
+    would leave: that of the file it replaces, else 0o666 less the umask."""
     path = check_writable(Path(path), force=force)
     ensure_dir(path.parent if str(path.parent) else Path("."))
     try:
@@ -86,6 +104,7 @@ def write_bytes(path: Path, data: bytes, *, force: bool = False) -> Path:
         raise OutputError(f"cannot write {str(path)!r}: {_reason(exc)}") from None
     try:
         with os.fdopen(fd, "wb") as fh:
+            os.fchmod(fh.fileno(), _mode_for(path))
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())

@@ -56,11 +56,11 @@ class Context:
 
 def _stage_design(ctx: Context):
     from ..geometry.design import make_design
-    from ..materials import open_db
+    from ..materials import open_db, soft_and_hard
 
     o = ctx.options
     db = open_db(o.db)
-    soft, hard = db.get(o.soft), db.get(o.hard)  # unknown names fail here, before any work
+    soft, hard = soft_and_hard(o.soft, o.hard, db)  # unknown or swapped names fail here, before any work
     d = make_design(o.pair, o.chi, radius_mm=o.radius_mm, thickness_mm=o.thickness_mm, strain=o.strain,
                     soft=soft.name, hard=hard.name)
     ctx.objects.update(design=d, soft=soft, hard=hard, db=db)

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Callable
 
 from ..errors import OutputError
+from ..files import new_file_mode
 
 __all__ = [
     "staged",
@@ -205,9 +206,7 @@ def staged(target: Path, *, inside: bool = False, what: str = "write into", show
 
 def _umask_modes(root: Path) -> None:
     """mkdtemp makes the staging folder 0700; give it the mode a plain mkdir would."""
-    mask = os.umask(0)
-    os.umask(mask)
-    os.chmod(root, 0o777 & ~mask)
+    os.chmod(root, new_file_mode(0o777))
 
 
 def put_in_place(staging: Path, target: Path, *, force: bool, reader: ManifestReader, writer: str,

@@ -10,8 +10,8 @@ import typer
 
 from ..documents import MAX_FRICTION_PASSES, MIN_STRAIN
 from ..errors import InputError, SolverError
-from ..sim.accuracy import FIXTURE_LEVELS
-from .common import check_finite, console, err_console, print_json
+from ..sim.accuracy import FIXTURE_LEVELS, fixture_level_text
+from .common import PLOT_SUFFIXES, check_finite, check_suffix, console, err_console, print_json
 
 __all__ = ["register"]
 
@@ -28,15 +28,16 @@ def accuracy(
     specimen: bool = typer.Option(False, "--specimen", help="The design's 5×3 specimen in its fixture (the "
                                   "paper's 111 parts) instead of the periodic unit cell."),
     rings: Optional[str] = typer.Option(None, "--rings", help="With --specimen: the built-in levels, mesh rings "
-                                        f"per soft piece (default {','.join(str(r) for r in FIXTURE_LEVELS)}); "
-                                        "R:P adds P friction passes (e.g. 4,4:1,6)."),
+                                        f"per soft piece (default {','.join(fixture_level_text(r) for r in FIXTURE_LEVELS)}); "
+                                        "R:P adds P friction passes, R@D sets the strain increment (e.g. "
+                                        "4,4:1,6@0.005)."),
     mu: Optional[float] = typer.Option(None, "--mu", help="Friction, particles and walls, in both codes "
                                        "(default: 0 for the unit cell, the paper's 0.1 for the specimen)."),
     ccx_jitter: Optional[float] = typer.Option(None, "--ccx-jitter", help="With --specimen: CalculiX's full parts "
                                                "moved by a seeded rigid jitter of this std, mm — the size of the built-in "
                                                "scene's perturbation, not its draws (default 1e-3; 0 = the exact "
                                                "layout)."),
-    plot: Optional[Path] = typer.Option(None, "--plot", help="Draw error against wall time (.png/.svg)."),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="Draw error against wall time (.png/.svg/.pdf)."),
     force: bool = typer.Option(False, "--force", help="Overwrite the plot file."),
     db: Optional[str] = typer.Option(None, "--db", help="Materials database file."),
     json_out: bool = typer.Option(False, "--json", help="Print one JSON document."),
@@ -54,7 +55,7 @@ def accuracy(
     from ..documents import load_document
     from ..files import check_writable
     from ..geometry.design import make_design
-    from ..materials import open_db
+    from ..materials import open_db, soft_and_hard
     from ..sim.accuracy import Level, relative_rms, run_fixture_levels, run_levels
 
     check_finite("--strain", strain)
@@ -64,6 +65,7 @@ def accuracy(
         raise InputError(f"--mu = {mu} must be a friction coefficient in [0, 1]")
     mu = (0.1 if specimen else 0.0) if mu is None else mu
     if plot is not None:
+        check_suffix("--plot", plot, PLOT_SUFFIXES, "a plot")    # before minutes of runs
         check_writable(plot, force=force)
     if ccx_mesh is None:
         ccx_mesh = "2.5,1.8,1.25" if specimen else "1.2,0.6"
@@ -81,11 +83,11 @@ def accuracy(
         from ..fabrication import check_jitter
 
         check_jitter(ccx_jitter, "--ccx-jitter")
-    rings = ",".join(str(r) for r in FIXTURE_LEVELS) if rings is None else rings
+    rings = ",".join(fixture_level_text(r) for r in FIXTURE_LEVELS) if rings is None else rings
     ring_levels = parse_fixture_levels(rings, mu) if specimen else []
     d = load_document(design_file, expect=("design",)) if design_file else make_design()
     mats = open_db(db)
-    soft, hard = mats.get(d.soft_material), mats.get(d.hard_material)
+    soft, hard = soft_and_hard(d.soft_material, d.hard_material, mats)
     say = err_console()
     spec = None
     if specimen:
@@ -196,16 +198,28 @@ def register(app: typer.Typer) -> None:
 
 
 def parse_fixture_levels(text: str, mu: float) -> list:
-    """``--rings`` of ``bench accuracy --specimen``: "3,4,4:1,6" -> [3, 4, (4, 1), 6] — rings, or
-    (rings, friction passes); InputError naming the option otherwise."""
-    try:
-        levels = [tuple(int(v) for v in r.split(":")) for r in text.split(",") if r.strip()]
-    except ValueError:
-        raise InputError(f"--rings {text!r} is not a comma-separated list of whole numbers (R or R:P)") from None
-    if not levels or not all(len(lv) in (1, 2) and 2 <= lv[0] <= 16 and (len(lv) == 1 or 0 <= lv[1] <= MAX_FRICTION_PASSES)
-                             for lv in levels):
-        raise InputError(f"--rings {text!r}: each level must be 2 … 16 rings, with 0 … {MAX_FRICTION_PASSES} "
-                         "friction passes after a ':'")
-    if mu == 0 and any(len(lv) == 2 and lv[1] for lv in levels):
+    """``--rings`` of ``bench accuracy --specimen``: "3,4,4:1,6@0.005" -> [3, 4, (4, 1), (6, 0, 0.005)] —
+    rings, (rings, friction passes), or (rings, passes, Δε) (``sim.accuracy.fixture_level``);
+    InputError naming the option otherwise."""
+    valid = (f"each level R[:P][@D]: 2 … 16 rings, 0 … {MAX_FRICTION_PASSES} friction passes after a ':', "
+             "a strain increment 0 < D ≤ 0.1 after an '@'")
+    levels = []
+    for item in (r.strip() for r in text.split(",")):
+        if not item:
+            continue
+        head, _, step = item.partition("@")
+        try:
+            lv = [int(v) for v in head.split(":")]
+            d = float(step) if step else None
+        except ValueError:
+            raise InputError(f"--rings {text!r}: level {item!r} is not R[:P][@D]; valid: {valid}") from None
+        if not (len(lv) in (1, 2) and 2 <= lv[0] <= 16 and (len(lv) == 1 or 0 <= lv[1] <= MAX_FRICTION_PASSES)
+                and (d is None or (math.isfinite(d) and 0 < d <= 0.1))):
+            raise InputError(f"--rings {text!r}: level {item!r} is out of range; valid: {valid}")
+        levels.append((lv[0], lv[1] if len(lv) == 2 else 0, d))
+    if not levels:
+        raise InputError(f"--rings {text!r} names no level; valid: {valid}")
+    if mu == 0 and any(p for _, p, _ in levels):
         raise InputError(f"--rings {text!r}: friction passes need friction; valid: --mu > 0 or no ':P'")
-    return [lv[0] if len(lv) == 1 or lv[1] == 0 else lv for lv in levels]    # "4:0" is level 4
+    # the plain forms stay plain: "4:0" is level 4, "4:1" is (4, 1)
+    return [r if not p and d is None else (r, p) if d is None else (r, p, d) for r, p, d in levels]

@@ -5,11 +5,15 @@ from __future__ import annotations
 import json
 import math
 import sys
+from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
 
-__all__ = ["print_json", "console", "err_console", "check_finite", "parse_cells"]
+__all__ = ["print_json", "console", "err_console", "check_finite", "check_suffix", "parse_cells", "PLOT_SUFFIXES"]
+
+#: image files a plot option writes (matplotlib's format follows the suffix: figures.save_figure)
+PLOT_SUFFIXES = (".png", ".svg", ".pdf")
 
 
 def _default(obj: Any):
@@ -68,6 +72,19 @@ def check_finite(name: str, value: float, *, positive: bool = False, valid: str 
     if positive and value <= 0:
         raise InputError(f"{name} = {value:g} must be positive{'; valid: ' + valid if valid else ''}")
     return value
+
+
+def check_suffix(name: str, path: Path | None, suffixes: tuple[str, ...], what: str = "") -> Path | None:
+    """Refuse (before any work) a file name whose type is not one of ``suffixes`` (".inp", ...),
+    naming the option, the name and what is valid; ``what`` says what the file is ("an abaqus deck")."""
+    if path is None:
+        return path
+    path = Path(path)
+    if path.suffix.lower() not in suffixes:
+        kind = f"file type {path.suffix!r}" if path.suffix else "no file type"
+        raise InputError(f"{name} {str(path)!r} has {kind}; valid{' for ' + what if what else ''}: a file name "
+                         f"ending in {', '.join(suffixes)}")
+    return path
 
 
 def parse_cells(text: str, name: str = "--cells") -> tuple[int, int]:

@@ -8,11 +8,12 @@ from typing import Optional
 import typer
 
 from ..errors import InputError
-from .common import check_finite, err_console, parse_cells, print_json
+from .common import check_finite, check_suffix, err_console, parse_cells, print_json
 
 __all__ = ["register"]
 
 _FORMATS = ("abaqus", "gmsh")
+_SUFFIX = {"abaqus": ".inp", "gmsh": ".geo"}     # what verify and gmsh open
 _MODELS = ("unit-cell", "full")
 
 
@@ -31,7 +32,7 @@ def _design_of(path: Path, model: str):
 def deck(
     fmt: str = typer.Argument(..., metavar="FORMAT", help="abaqus (.inp deck) or gmsh (.geo script)."),
     document: Path = typer.Argument(..., metavar="DESIGN_OR_SPECIMEN", help="A design (or specimen) JSON file."),
-    output: Path = typer.Option(..., "--output", "-o", help="File to write (.inp or .geo)."),
+    output: Path = typer.Option(..., "--output", "-o", help="File to write: .inp (abaqus) or .geo (gmsh)."),
     model: str = typer.Option("unit-cell", "--model", "-m", help="unit-cell (periodic, Fig. 1C) or full (specimen in its fixture)."),
     cells: str = typer.Option("1x1", "--cells", help="Primitive cells M1xM2 of the unit-cell model (paper Fig. 1C: 1x1; Figs. 9-10: 5x5); not used by --model full."),
     mesh: float = typer.Option(1.0, "--mesh", help="Mesh size in mm (paper: 0.3 mm; default coarser for speed)."),
@@ -56,6 +57,7 @@ def deck(
     f = fmt.strip().lower()
     if f not in _FORMATS:
         raise InputError(f"format {fmt!r} is not known; valid: {', '.join(_FORMATS)}")
+    check_suffix("--output", output, (_SUFFIX[f],), "an ABAQUS/CalculiX deck" if f == "abaqus" else "a gmsh script")
     m = model.strip().lower()
     if m not in _MODELS:
         raise InputError(f"--model {model!r} is not known; valid: {', '.join(_MODELS)}")

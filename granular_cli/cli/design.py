@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from .common import check_finite, console, err_console, print_json
+from .common import PLOT_SUFFIXES, check_finite, check_suffix, console, err_console, print_json
 
 __all__ = ["register"]
 
@@ -89,8 +89,8 @@ def theta(
 
 def window(
     pair: str = typer.Argument(..., help="Pair, e.g. P8p-P7p."),
-    plot: Optional[Path] = typer.Option(None, "--plot", help="Draw θ(χ) with the windows (.png/.svg)."),
-    density_plot: Optional[Path] = typer.Option(None, "--density-plot", help="Draw ψ(χ) of the group (.png/.svg)."),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="Draw θ(χ) with the windows (.png/.svg/.pdf)."),
+    density_plot: Optional[Path] = typer.Option(None, "--density-plot", help="Draw ψ(χ) of the group (.png/.svg/.pdf)."),
     samples: int = typer.Option(25, "--samples", help="θ samples over the density window."),
     simulated: Optional[Path] = typer.Option(None, "--simulated", help="Sweep results CSV: show the simulated window."),
     order_plot: Optional[Path] = typer.Option(None, "--order-plot", help="With --simulated: draw the order parameter over χ."),
@@ -108,8 +108,9 @@ def window(
     from ..geometry.pairs import PAPER_SOURCE, get_pair
 
     p = get_pair(pair)
-    for f in (plot, density_plot, order_plot):
-        if f is not None:
+    for name, f in (("--plot", plot), ("--density-plot", density_plot), ("--order-plot", order_plot)):
+        if f is not None:       # all checked before any is drawn: a bad one must not leave the others written
+            check_suffix(name, f, PLOT_SUFFIXES, "a plot")
             check_writable(f, force=force)
     thetas = []
     for lo, hi in p.density_window:
@@ -170,8 +171,8 @@ def window(
 def design(
     pair: str = typer.Argument("P8'->P7'", help="Pair, e.g. P8p-P7p (default: the paper's)."),
     chi: float = typer.Option(0.4, "--chi", help="Radius ratio χ = r/R."),
-    radius: float = typer.Option(6.0, "--radius", "-R", help="Large (soft) radius R, mm."),
-    thickness: float = typer.Option(6.5, "--thickness", "-T", help="Cylinder length T, mm."),
+    radius: float = typer.Option(6.0, "--radius", "-R", help="Large (soft) radius R, mm (0.1–1000)."),
+    thickness: float = typer.Option(6.5, "--thickness", "-T", help="Cylinder length T, mm (0.1–1000)."),
     strain: float = typer.Option(-0.20, "--strain", help="Target engineering strain along θ (negative)."),
     soft: str = typer.Option("DM60", "--soft", help="Material of the large particles."),
     hard: str = typer.Option("VeroWhite", "--hard", help="Material of the small particles."),
@@ -190,9 +191,9 @@ def design(
         check_finite(name, v)
     if output is not None:
         check_writable(output, force=force)
-    from ..materials import get_material
+    from ..materials import soft_and_hard
 
-    soft, hard = get_material(soft).name, get_material(hard).name     # unknown names: one line, before writing
+    soft, hard = (m.name for m in soft_and_hard(soft, hard))    # unknown or swapped: one line, before writing
     d = make_design(pair, chi, radius_mm=radius, thickness_mm=thickness, strain=strain, soft=soft, hard=hard)
     for w in d.warnings:
         err_console().print(f"warning: {w}")

@@ -119,7 +119,7 @@ def stl(
     specimen_file: Path = _SPEC, output: Path = _OUT,
     chord_error: float = typer.Option(0.016, "--chord-error", help="Largest chord error of circle facets, mm (printer resolution)."),
     tray: str = typer.Option("255x252", "--tray", help="Build tray WxH in mm (Objet Connex 260 class)."),
-    spacing: float = typer.Option(3.0, "--spacing", help="Gap between parts on a plate, mm."),
+    spacing: float = typer.Option(3.0, "--spacing", help="Gap between parts on a plate, mm (≥ 0)."),
     force: bool = typer.Option(False, "--force", help="Replace the output folder of an earlier export stl "
                                "(refused if it holds anything else)."),
     json_out: bool = _JSON,
@@ -130,8 +130,12 @@ def stl(
     """
     from ..fabrication.stl import print_set
 
+    from ..errors import InputError
+
     check_finite("--chord-error", chord_error, positive=True, valid="a length in mm, e.g. 0.016")
     check_finite("--spacing", spacing, valid="a gap in mm ≥ 0")
+    if spacing < 0:
+        raise InputError(f"--spacing = {spacing:g} mm; valid: a gap between parts on a plate ≥ 0 mm (default 3)")
     s = _load(specimen_file)
     ps = print_set(s, chord_error, _parse_tray(tray), spacing)
     names = ps.file_names() + ["manifest.json"]

@@ -12,7 +12,7 @@ from typing import Optional
 import typer
 
 from ..errors import InputError, MaterialError
-from .common import console, print_json
+from .common import PLOT_SUFFIXES, check_suffix, console, print_json
 
 __all__ = ["register", "CURVE_STRAINS"]
 
@@ -25,14 +25,18 @@ sub = typer.Typer(
 #: engineering strains of ``show --curve``: 0 to 30 % compression in 1 % steps
 CURVE_STRAINS = tuple(-i / 100 for i in range(31))
 
-_DB = typer.Option(None, "--db", help="Database file (default: $GRANULAR_DB, else the user data dir).")
+_DB = typer.Option(None, "--db", help="Database file (default: $GRANULAR_DB, else the user data dir); every "
+                   "command but add needs an existing one.")
 _JSON = typer.Option(False, "--json", help="Print one JSON document instead of a table.")
 
 
-def _open(db: Optional[Path]):
+def _open(db: Optional[Path], *, reading: bool = False):
+    """The database of ``--db`` (else the default one, created on first use).  A command that
+    only reads (``reading``; and remove) never creates the file a ``--db`` names: a mistyped
+    path is refused."""
     from ..materials import open_db
 
-    return open_db(db)
+    return open_db(db, create=not (reading and db is not None))
 
 
 def _fmt(x: Optional[float]) -> str:
@@ -45,7 +49,7 @@ def list_(db: Optional[Path] = _DB, json_out: bool = _JSON):
 
     Example:  granular materials list --json
     """
-    with _open(db) as d:
+    with _open(db, reading=True) as d:
         rows = [dict(m.summary(), shipped=d.is_shipped(m.name)) for m in d.list()]
         path = str(d.path)
     if json_out:
@@ -77,11 +81,10 @@ def show(
     """
     from ..files import check_writable
 
-    if plot is not None:
-        check_writable(plot, force=force)  # refuse before any work
-        if plot.suffix.lower() not in {".png", ".pdf", ".svg"}:
-            raise InputError(f"--plot {str(plot)!r}: unknown image type {plot.suffix or '(none)'!r}; valid: .png, .pdf, .svg")
-    with _open(db) as d:
+    if plot is not None:              # refuse before any work
+        check_suffix("--plot", plot, PLOT_SUFFIXES, "a plot")
+        check_writable(plot, force=force)
+    with _open(db, reading=True) as d:
         m = d.get(name)
         info = dict(m.summary(), shipped=d.is_shipped(m.name))
     points = None
@@ -212,7 +215,7 @@ def remove(name: str = typer.Argument(..., help="A material you added."), db: Op
 
     Example:  granular materials remove my-rubber
     """
-    with _open(db) as d:
+    with _open(db, reading=True) as d:      # a new database would hold nothing to remove
         m = d.remove(name)
     if json_out:
         return print_json({"removed": m.name})
@@ -236,7 +239,7 @@ def export(
 
     if output is not None:
         check_writable(output, force=force)
-    with _open(db) as d:
+    with _open(db, reading=True) as d:
         materials = [m for m in d.list() if not (user_only and d.is_shipped(m.name))]
         contacts = [] if user_only else d.contacts()
         path = d.path

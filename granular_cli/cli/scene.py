@@ -42,6 +42,12 @@ def scene(
     contact_samples: int = typer.Option(0, "--contact-samples", help="Points per soft boundary segment, on the arc "
                                         "through its nodes, that also press on rigid hard discs (0–4; 0: the nodes "
                                         "only, and a hard disc can sink between two; docs/sim.md)."),
+    hold: float = typer.Option(None, "--hold", help="Holding step: every part's centre held at its affine position "
+                               "to this |ε|, then released, as the CalculiX decks do (default 0.01 for a fixture, "
+                               "the specimen deck's; 0 for a unit cell; 0 = none)."),
+    fine: bool = typer.Option(False, "--fine", help="A fixture at the fine level: 6 rings, Δε = 0.005 (within "
+                              "10 % of CalculiX on most seeds of the paper's specimen, about 3x the time; "
+                              "--rings / --d-strain still override; docs/sim.md)."),
     seed: int = typer.Option(0, "--seed", help="Seed of the symmetry-breaking jitter and of the imperfections."),
     hard_particles: str = typer.Option("auto", "--hard-particles", help="auto: hard discs rigid when E_hard/E0_soft "
                                        "≥ 100, else meshed and elastic; deformable: always meshed (to check the rigid "
@@ -61,14 +67,16 @@ def scene(
     Example:  granular scene design.json --cells 1x1 --strain -0.3 -o scene.json
               granular scene specimen.json --strain -0.2 -o fixture.json
               granular scene specimen.json --radius-scatter 0.01 --seed 3 -o fixture-3.json
+              granular scene specimen.json --mu 0.1 --fine -o fixture-fine.json
     """
     from ..documents import MAX_CONTACT_SAMPLES, MAX_FRICTION_PASSES, MIN_STRAIN, SceneResolution, load_document
     from ..errors import InputError
     from ..files import check_writable, write_text
-    from ..materials import get_material
+    from ..materials import soft_and_hard
     from ..sim import FIXTURE_MAX_ITERATIONS, FIXTURE_RINGS, scene_from_design, scene_from_specimen
+    from ..sim.specimen_scene import FIXTURE_FINE_D_STRAIN, FIXTURE_FINE_RINGS
     from ..sim.effects import derive_effects
-    from ..sim.scene import check_hard_particles
+    from ..sim.scene import check_hard_particles, check_hold
 
     check_writable(output, force=force)
     check_hard_particles(hard_particles, "--hard-particles")
@@ -88,38 +96,64 @@ def scene(
     if not 0 <= contact_samples <= MAX_CONTACT_SAMPLES:
         raise InputError(f"--contact-samples = {contact_samples} is outside 0–{MAX_CONTACT_SAMPLES}")
     doc = load_document(design_file, expect=("design", "specimen"))
+    held = {}                         # --hold, or each scene builder's own default for its kind
+    if hold is not None:
+        target = strain if strain is not None else (doc.design.strain if doc.kind == "specimen" else doc.strain)
+        held["hold_strain"] = check_hold(hold, target, "--hold")
     imperfections = _imperfections(doc, radius_scatter, position_scatter, seed)
+    if fine and doc.kind != "specimen":
+        raise InputError("--fine is the fixture's fine level; valid: a specimen (granular specimen -o specimen.json), "
+                         "or --rings / --d-strain for a unit cell")
     if doc.kind == "specimen":
         if cells != "1x1":
             raise InputError(f"--cells = {cells} applies to unit cells; a specimen scene has the specimen's own "
                              f"{doc.cells[0]}x{doc.cells[1]} periods (valid: leave --cells out)")
+        if fine:
+            rings = rings or FIXTURE_FINE_RINGS
+            step.setdefault("d_strain", FIXTURE_FINE_D_STRAIN)
         res = SceneResolution(rings=rings or FIXTURE_RINGS, max_iterations=FIXTURE_MAX_ITERATIONS,
                               friction_passes=friction_passes, contact_samples=contact_samples)
-        sc = scene_from_specimen(doc, get_material(doc.soft_material), get_material(doc.hard_material),
+        sc = scene_from_specimen(doc, *soft_and_hard(doc.soft_material, doc.hard_material),
                                  strain=strain, unload=unload, **step, mu=mu,
                                  mu_wall=mu if mu_wall is None else mu_wall, resolution=res,
-                                 imperfections=imperfections, seed=seed, hard_particles=hard_particles)
+                                 imperfections=imperfections, seed=seed, hard_particles=hard_particles, **held)
         derive_effects(sc)                # a scene the simulator would refuse is refused here, before writing
         write_text(output, sc.to_json(), force=force)
         if json_out:
             return print_json(sc.model_dump(mode="json"))
+        held_to = f", held to ε = {-sc.loading.hold_strain:g}" if sc.loading.hold_strain else ""
         console().print(f"scene: fixture {doc.width_mm:.2f} x {doc.height_mm:.2f} mm, {len(sc.discs)} discs + "
-                        f"{len(sc.parts)} trimmed pieces, ε → {sc.loading.path} (plate along y) -> {output}")
+                        f"{len(sc.parts)} trimmed pieces, ε → {sc.loading.path} (plate along y{held_to}), "
+                        f"{sc.resolution.rings} rings, Δε {sc.loading.d_strain:g} -> {output}")
         return None
     design = doc
+    _check_scene_size(design, m1, m2)
     rings = rings or 8
-    sc = scene_from_design(design, get_material(design.soft_material), get_material(design.hard_material),
+    sc = scene_from_design(design, *soft_and_hard(design.soft_material, design.hard_material),
                            cells=(m1, m2), strain=strain, unload=unload, **step, mu=mu,
                            resolution=SceneResolution(rings=rings, friction_passes=friction_passes,
                                                       contact_samples=contact_samples),
                            imperfections=imperfections, seed=seed,
-                           hard_particles=hard_particles)
+                           hard_particles=hard_particles, **held)
     derive_effects(sc)
     write_text(output, sc.to_json(), force=force)
     if json_out:
         return print_json(sc.model_dump(mode="json"))
     console().print(f"scene: {design.pair} χ = {design.chi:g}, {m1}x{m2} cells, {len(sc.discs)} discs, "
                     f"ε → {sc.loading.path}, θ = {sc.loading.theta_deg:g}° -> {output}")
+
+
+def _check_scene_size(design, m1: int, m2: int) -> None:
+    """A unit cell of --cells M1xM2 holds M1·M2 times the primitive cell's discs: no more than a
+    specimen may (``fabrication.MAX_PARTICLES``), checked before the scene is built."""
+    from ..errors import InputError
+    from ..fabrication.layout import MAX_PARTICLES
+
+    n = m1 * m2 * len(design.initial_cell.discs)
+    if n > MAX_PARTICLES:
+        raise InputError(f"--cells = {m1}x{m2} would put {n:,} discs in the scene, above the limit of "
+                         f"{MAX_PARTICLES:,}; valid: fewer cells, M1·M2 ≤ "
+                         f"{MAX_PARTICLES // len(design.initial_cell.discs):,} for this design")
 
 
 def _imperfections(doc, radius_scatter: float, position_scatter: float, seed: int):

@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from .common import console, print_json, progress_bar
+from .common import check_suffix, console, print_json, progress_bar
 
 __all__ = ["register"]
 
@@ -33,10 +33,9 @@ def simulate(
 
     if frame_format not in ("png", "svg"):
         raise InputError(f"--frame-format = {frame_format!r}; valid: png, svg")
+    check_suffix("--animate", animate, (".gif",), "the animation")
     sc = load_document(scene_file, expect=("scene",))
     if animate is not None:
-        if animate.suffix.lower() != ".gif":
-            raise InputError(f"--animate {str(animate)!r}: the animation is a .gif file")
         check_writable(animate, force=force)
     if frames is not None:
         from ..sim.snapshots import check_frames

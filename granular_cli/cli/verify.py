@@ -8,7 +8,7 @@ from typing import Optional
 import typer
 
 from ..errors import InputError, SolverError
-from .common import check_finite, console, print_json, progress_bar
+from .common import check_finite, check_suffix, console, print_json, progress_bar
 
 __all__ = ["register"]
 
@@ -71,6 +71,7 @@ def _refine(design_path: Path, sizes: str, cells: str, strain: float, timeout: f
     if plot is not None:
         from ..files import check_writable
 
+        check_suffix("--plot", plot, (".png",), "the refinement plot (a PNG)")
         check_writable(plot, force=force)
     with progress_bar("mesh refinement") as bar:
         task = bar.add_task("refine", total=float(len(hs)))

@@ -32,6 +32,7 @@ from .cards import check_dialect, fmt, id_rows, material_card, resolve_material
 from .deck import Deck, render_deck
 from .fixture import wall_material_card, wall_mesh
 from .layout import DEFAULT_CONTACT_MARGIN
+from .mesh import check_element_budget
 from .part_mesh import part_mesh
 from .specimen_layout import ARC_DEG, WALLS, specimen_layout
 from .unit_cell import HARD_PENALTY_FACTOR, _soft_modulus
@@ -89,6 +90,8 @@ def _check(specimen, mesh_mm: float, max_dt: float) -> None:
                          f"valid: 0 < size <= {R:g}")
     if not (0 < max_dt <= 1):
         raise InputError(f"max increment = {max_dt:g} is outside (0, 1]")
+    check_element_budget(sum(p.area_mm2 for p in specimen.parts), mesh_mm,
+                         f"specimen {specimen.cells[0]}x{specimen.cells[1]}")
 
 
 def full_specimen_deck(specimen, *, mesh_mm: float = DEFAULT_FULL_MESH_MM, dialect: str = "calculix",
@@ -113,10 +116,10 @@ def full_specimen_deck(specimen, *, mesh_mm: float = DEFAULT_FULL_MESH_MM, diale
     _check(specimen, mesh_mm, max_dt)
     layout = specimen_layout(specimen, strain=strain, margin=margin, arc_deg=arc_deg)
     eps, W, H, T = layout.strain, layout.width, layout.height, float(specimen.thickness_mm)
-    soft = soft or resolve_material(specimen.soft_material)
-    hard = hard or resolve_material(specimen.hard_material)
-    from ..materials import friction
+    from ..materials import check_soft_hard, friction
 
+    soft, hard = check_soft_hard(soft or resolve_material(specimen.soft_material),
+                                 hard or resolve_material(specimen.hard_material))
     mu = friction("particle-particle") if mu is None else float(mu)
     mu_wall = friction("particle-fixture") if mu_wall is None else float(mu_wall)
     for name, v in (("friction mu", mu), ("wall friction mu", mu_wall)):

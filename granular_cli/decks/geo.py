@@ -11,7 +11,7 @@ from .cards import fmt
 from .deck import render_deck
 from .layout import DEFAULT_CONTACT_MARGIN, unit_cell_layout
 from .mesh import DEFAULT_MESH_MM
-from .unit_cell import design_about
+from .unit_cell import check_cell_budget, design_about
 
 __all__ = ["unit_cell_geo", "specimen_geo"]
 
@@ -25,6 +25,7 @@ def unit_cell_geo(design, *, cells: tuple[int, int] = (1, 1), mesh_mm: float = D
 
     if not mesh_mm > 0:
         raise InputError(f"mesh size = {mesh_mm} mm must be positive")
+    check_cell_budget(design, cells, mesh_mm)     # gmsh would mesh it when the script is opened
     layout = unit_cell_layout(design, cells, strain=strain, margin=margin)
     discs, groups = [], {}
     for p in layout.particles:

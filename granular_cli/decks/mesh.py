@@ -17,12 +17,32 @@ import numpy as np
 
 from ..errors import InputError, SolverError
 
-__all__ = ["DiscMesh", "ParticleMesh", "mesh_disc", "mesh_particles", "DEFAULT_MESH_MM", "PAPER_MESH_MM"]
+__all__ = ["DiscMesh", "ParticleMesh", "mesh_disc", "mesh_particles", "DEFAULT_MESH_MM", "PAPER_MESH_MM",
+           "MAX_ELEMENTS", "check_element_budget"]
 
 #: the paper's converged sweeping mesh size (section 3)
 PAPER_MESH_MM = 0.3
 #: default: coarser for speed (1.0 mm gives ~0.2 % error in the plate test of the reference sheet)
 DEFAULT_MESH_MM = 1.0
+#: the most quads the real particles of a deck may need (a unit cell's ghosts add up to 2x more):
+#: 5e5 already make a deck of some 100–250 MB and hours of CalculiX; the paper's specimen at its
+#: 0.3 mm mesh needs about 6e4, a 5x5 unit cell 4e4
+MAX_ELEMENTS = 500_000
+
+
+def check_element_budget(area_mm2: float, size: float, what: str) -> float:
+    """The estimated quad count of meshing ``area_mm2`` of particles at ``size`` mm (one quad
+    per size², the real particles only), checked before any meshing: ``InputError`` naming the
+    size, the estimate and ``MAX_ELEMENTS`` above it.  ``what`` names the model ("unit cell 5x5")."""
+    if not (math.isfinite(size) and size > 0):
+        raise InputError(f"mesh size = {size} mm must be a positive number (paper: {PAPER_MESH_MM} mm)")
+    n = area_mm2 / size ** 2
+    if not n <= MAX_ELEMENTS:
+        finest = math.sqrt(area_mm2 / MAX_ELEMENTS)
+        raise InputError(f"mesh size = {size:g} mm would mesh the {what} ({area_mm2:.4g} mm² of particles) into "
+                         f"about {n:.3g} elements, above the limit of {MAX_ELEMENTS:,}; valid: a mesh size of at "
+                         f"least {finest:.3g} mm for this model (or a smaller model)")
+    return n
 
 
 @dataclass(frozen=True)

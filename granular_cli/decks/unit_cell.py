@@ -19,7 +19,7 @@ from ..geometry.loading import applied_gradient
 from .cards import check_dialect, fmt, id_rows, material_card, resolve_material
 from .deck import Deck, render_deck
 from .layout import DEFAULT_CONTACT_MARGIN, perturbed_cell_layout, unit_cell_layout
-from .mesh import DEFAULT_MESH_MM, mesh_particles
+from .mesh import DEFAULT_MESH_MM, check_element_budget, mesh_particles
 from .periodic_bc import equation_terms, ghost_ties, set_name
 
 __all__ = ["unit_cell_deck", "restrains_rotation", "HOLD_STRAIN", "GHOST_SCALE", "ARC_DEG", "ROTATION_SPRING"]
@@ -59,6 +59,12 @@ def _soft_modulus(material) -> float:
     return 9 * K * G / (3 * K + G)
 
 
+def check_cell_budget(design, cells: tuple[int, int], mesh_mm: float) -> float:
+    """``check_element_budget`` for the unit cell of ``cells`` (its real particles, ghosts aside)."""
+    area = cells[0] * cells[1] * sum(math.pi * d.radius ** 2 for d in design.initial_cell.discs)
+    return check_element_budget(area, mesh_mm, f"unit cell {cells[0]}x{cells[1]}")
+
+
 def design_about(design, cells, mesh_mm) -> list[str]:
     return [
         f"design: {design.pair} (group {design.group}), chi = {design.chi:g}, R = {design.radius_mm:g} mm, "
@@ -90,6 +96,7 @@ def unit_cell_deck(design, *, cells: tuple[int, int] = (1, 1), mesh_mm: float = 
     the built-in scene's bodies are moved by ``perturbation_mm``.
     """
     dialect = check_dialect(dialect)
+    check_cell_budget(design, cells, mesh_mm)
     eps = design.strain if strain is None else float(strain)
     if not (-0.6 <= eps < 0):
         raise InputError(f"strain = {eps:g} is outside [-0.6, 0) (compression along theta)")
@@ -102,8 +109,10 @@ def unit_cell_deck(design, *, cells: tuple[int, int] = (1, 1), mesh_mm: float = 
     layout = perturbed_cell_layout(unit_cell_layout(design, cells, strain=eps, margin=margin),
                                    check_jitter(jitter_mm, "jitter_mm"), seed)
     mesh = mesh_particles(layout.particles, mesh_mm)
-    soft = soft or resolve_material(design.soft_material)
-    hard = hard or resolve_material(design.hard_material)
+    from ..materials import check_soft_hard
+
+    soft, hard = check_soft_hard(soft or resolve_material(design.soft_material),
+                                 hard or resolve_material(design.hard_material))
     if mu is None:
         from ..materials import friction
 

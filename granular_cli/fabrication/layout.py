@@ -24,12 +24,17 @@ from ..tolerances import SNUG_SIZE_MM
 from .frame import LoadingFrame, loading_frame
 from .trimming import SHAPES, classify, piece_outline
 
-__all__ = ["DEFAULT_MIN_PIECE_MM", "snug_size", "cells_for_size", "make_specimen", "bill_of_materials"]
+__all__ = ["DEFAULT_MIN_PIECE_MM", "MAX_PARTICLES", "snug_size", "cells_for_size", "make_specimen",
+           "bill_of_materials"]
 
 #: Default smallest height of a trimmed soft piece (mm).  A 6.5 mm tall cylinder
 #: sliver thinner than ~1.5 mm tears when removed from the support material and
 #: cannot be placed by hand; the paper's thinnest piece is 4.73 mm.
 DEFAULT_MIN_PIECE_MM = 1.5
+
+#: The most particles a specimen may lay out: 1e5 make a specimen document of some 50 MB, and
+#: every later step (scene, deck, print set) grows with them; the paper's 5 × 3 has 119.
+MAX_PARTICLES = 100_000
 
 
 def _large_radius(frame: LoadingFrame) -> float:
@@ -70,6 +75,19 @@ def cells_for_size(frame: LoadingFrame, width_mm: float, height_mm: float) -> tu
         raise InputError(f"fixture {name} = {value:g} mm does not fit the lattice snugly (within "
                          f"{SNUG_SIZE_MM} mm); nearest snug {name}s: {sizes}")
     return out[0], out[1]
+
+
+def _check_particle_budget(frame: LoadingFrame, nx: int, ny: int) -> int:
+    """About how many discs the fixture of ``nx`` × ``ny`` periods holds (those of one period
+    times (nx + 1)(ny + 1), the walls' partial discs included), checked before any tiling:
+    ``InputError`` naming the cells, the estimate and ``MAX_PARTICLES`` above it."""
+    per_period = len(frame.disc_sites()[0])
+    n = per_period * (nx + 1) * (ny + 1)
+    if n > MAX_PARTICLES:
+        raise InputError(f"cells = {nx}x{ny} would lay out about {n:,} particles ({per_period} per period), above "
+                         f"the limit of {MAX_PARTICLES:,}; valid: fewer periods, (N+1)·(M+1) ≤ "
+                         f"{MAX_PARTICLES // per_period:,} for this pattern (the paper's specimen: 5x3)")
+    return n
 
 
 def _tile(frame: LoadingFrame, box) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -127,6 +145,7 @@ def make_specimen(design: Design, cells: tuple[int, int] | None = None, *,
     nx, ny = (int(c) for c in cells)
     if nx < 1 or ny < 1:
         raise InputError(f"cells = {nx}x{ny}: both counts must be at least 1")
+    _check_particle_budget(frame, nx, ny)
     width, height = snug_size(frame, nx, ny)
     big_r = _large_radius(frame)
     # frame coordinates: large disc 0 at the origin; the cavity starts one radius to its left

@@ -22,7 +22,7 @@ from .tessellation import DEFAULT_CHORD_ERROR_MM, circle_polygon, segments_for
 __all__ = [
     "DEFAULT_TRAY_MM", "DEFAULT_SPACING_MM", "DEFAULT_MARGIN_MM", "Plate", "PrintSet",
     "prism", "to_stl", "print_set", "layout_plates", "plate_instances", "plate_mesh",
-    "assembled_instances", "assembled_mesh", "instances_mesh",
+    "assembled_instances", "assembled_mesh", "instances_mesh", "MAX_TRIANGLES", "check_triangle_budget",
 ]
 
 #: Objet Connex 260 class build tray (mm), the printer family of the paper.
@@ -31,6 +31,24 @@ DEFAULT_TRAY_MM = (255.0, 252.0)
 DEFAULT_SPACING_MM = 3.0
 #: Free border of the tray (mm).
 DEFAULT_MARGIN_MM = 5.0
+#: The most triangles a print set may hold (plates and assembly): at 50 bytes each in binary
+#: STL, 1e7 are 500 MB of files; the paper's specimen at the default 16 µm needs about 4e4.
+MAX_TRIANGLES = 10_000_000
+
+
+def check_triangle_budget(specimen: Specimen, chord_error_mm: float) -> int:
+    """About how many triangles the print set of ``specimen`` holds at ``chord_error_mm``: each
+    part a prism of 4n triangles (n = ``segments_for`` its radius), once on a plate and once in
+    the assembly.  ``InputError`` naming the chord error, the estimate and ``MAX_TRIANGLES``
+    above it, before any tessellation."""
+    n = 8 * sum(segments_for(p.radius, chord_error_mm) for p in specimen.parts)
+    if n > MAX_TRIANGLES:
+        # n grows as 1/sqrt(chord error) (segments_for), so this error brings it to the limit
+        coarsest = chord_error_mm * (n / MAX_TRIANGLES) ** 2
+        raise InputError(f"chord error = {chord_error_mm:g} mm would tessellate the {len(specimen.parts)} parts into "
+                         f"about {n:.3g} triangles, above the limit of {MAX_TRIANGLES:,}; valid: a chord error "
+                         f"of at least {coarsest:.2g} mm for this specimen (default {DEFAULT_CHORD_ERROR_MM})")
+    return n
 
 
 def fan_faces(k: int) -> np.ndarray:
@@ -202,9 +220,11 @@ def layout_plates(shapes: list[PartShape], tray_mm=DEFAULT_TRAY_MM, spacing_mm: 
     is larger than the usable tray.
     """
     tw, th = (float(t) for t in tray_mm)
-    for name, v in (("tray width", tw), ("tray depth", th), ("spacing", spacing_mm)):
-        if not math.isfinite(v) or v < 0 or (v == 0 and name != "spacing"):
+    for name, v in (("tray width", tw), ("tray depth", th)):
+        if not math.isfinite(v) or v <= 0:
             raise InputError(f"{name} = {v:g} mm must be a positive length")
+    if not (math.isfinite(spacing_mm) and spacing_mm >= 0):
+        raise InputError(f"spacing = {spacing_mm:g} mm; valid: a gap between parts ≥ 0 mm (default {DEFAULT_SPACING_MM:g})")
     uw, uh = tw - 2 * margin_mm, th - 2 * margin_mm
     plates: list[Plate] = []
     by_material: dict[str, list[int]] = {}
@@ -285,6 +305,7 @@ def print_set(specimen: Specimen, chord_error_mm: float = DEFAULT_CHORD_ERROR_MM
               tray_mm=DEFAULT_TRAY_MM, spacing_mm: float = DEFAULT_SPACING_MM,
               margin_mm: float = DEFAULT_MARGIN_MM) -> PrintSet:
     """Shapes, template meshes and plate layouts of a specimen (meshes of plates are built on demand)."""
+    check_triangle_budget(specimen, chord_error_mm)
     shapes = part_shapes(specimen, chord_error_mm)
     for s in shapes:
         # a damaged outline (a NaN or infinite point) would give an empty or broken prism

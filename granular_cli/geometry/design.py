@@ -54,11 +54,17 @@ def _tuple2(a) -> tuple:
 def make_design(pair: str = PAPER["pair"], chi: float = PAPER["chi"], *,
                 radius_mm: float = PAPER["radius_mm"], thickness_mm: float = PAPER["thickness_mm"],
                 strain: float = PAPER["strain"], soft: str = "DM60", hard: str = "VeroWhite") -> Design:
-    """Resolve the pair, χ, θ and F̄app(ε) into a Design.  Defaults: the paper's specimen."""
+    """Resolve the pair, χ, θ and F̄app(ε) into a Design.  Defaults: the paper's specimen.
+    R and T must lie in MIN_SIZE_MM–MAX_SIZE_MM (0.1–1000 mm), as the Design document asks."""
+    from ..documents import MAX_SIZE_MM, MIN_SIZE_MM, MIN_STRAIN
+
     for name, value in (("R", radius_mm), ("T", thickness_mm)):
         if not math.isfinite(value) or value <= 0:
-            raise DesignError(f"{name} = {value:g} mm must be a positive length")
-    from ..documents import MIN_STRAIN
+            raise DesignError(f"{name} = {value:g} mm must be a positive length "
+                              f"(valid: {MIN_SIZE_MM:g}–{MAX_SIZE_MM:g} mm)")
+        if not MIN_SIZE_MM <= value <= MAX_SIZE_MM:
+            raise DesignError(f"{name} = {value:g} mm is outside {MIN_SIZE_MM:g}–{MAX_SIZE_MM:g} mm "
+                              "(the paper's specimen: R = 6 mm, T = 6.5 mm)")
 
     if not math.isfinite(strain) or not MIN_STRAIN <= strain < 0:         # what the decks and scenes take
         raise DesignError(f"strain ε = {strain:g} must be compressive, in [{MIN_STRAIN:g}, 0) (paper: -0.2)")

@@ -6,7 +6,8 @@
     (0.834, 41.49)
 
 Layers: ``models`` (pydantic documents), ``laws`` (numpy, no I/O), ``contacts``
-(friction table), ``catalogue`` (the shipped TOML files), ``database`` (SQLite).
+(friction table), ``catalogue`` (the shipped TOML files), ``database`` (SQLite),
+``pairing`` (the hard material must be the stiffer one).
 """
 
 from .catalogue import load_catalogue, shipped_contacts, shipped_material, shipped_materials, to_toml
@@ -22,6 +23,7 @@ from .laws import (
     uniaxial_stretches,
 )
 from .models import MODEL_NAMES, LinearElastic, Material, MooneyRivlin, NeoHookean, parse_material
+from .pairing import check_soft_hard, soft_and_hard
 
 __all__ = [
     # models
@@ -31,6 +33,8 @@ __all__ = [
     "Material",
     "MODEL_NAMES",
     "parse_material",
+    "check_soft_hard",
+    "soft_and_hard",
     # contacts
     "ContactPair",
     "friction",

@@ -222,10 +222,13 @@ class MaterialsDB:
         rows = self._rows("SELECT value FROM meta WHERE key = ?", (key,))
         return rows[0][0] if rows else None
 
-def open_db(path: str | os.PathLike | None = None, *, catalogue_dir: Path = MATERIALS_DIR) -> MaterialsDB:
+def open_db(path: str | os.PathLike | None = None, *, catalogue_dir: Path = MATERIALS_DIR,
+            create: bool = True) -> MaterialsDB:
     """Open (creating and seeding if needed) the materials database at ``path``.
 
     ``path`` None: ``$GRANULAR_DB``, else the user data dir (``default_db_path``).
+    ``create=False`` (a command that only reads): a missing file raises ``DatabaseError``
+    instead of being created, with its folder.
     Raises ``DatabaseError`` for a corrupt, foreign or newer file (left untouched).
     """
     path = Path(path).expanduser() if path is not None else default_db_path()
@@ -233,6 +236,9 @@ def open_db(path: str | os.PathLike | None = None, *, catalogue_dir: Path = MATE
         raise DatabaseError(f"materials database {str(path)!r} is a directory; give a file name")
     if path.exists():
         _check_header(path)
+    elif not create:
+        raise DatabaseError(f"materials database {str(path)!r} does not exist; valid: an existing database file "
+                            "(one is created only by a command that writes to it, e.g. 'granular materials add')")
     else:
         ensure_dir(path.parent)
     try:

@@ -14,15 +14,33 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["FIXTURE_LEVELS", "LEVELS", "Level", "difference_shares", "line_contact_force", "relative_rms",
-           "run_fixture_levels", "run_levels"]
+from .specimen_scene import FIXTURE_FINE_D_STRAIN, FIXTURE_FINE_RINGS
+
+__all__ = ["FIXTURE_LEVELS", "LEVELS", "Level", "difference_shares", "fixture_level", "fixture_level_text",
+           "line_contact_force", "relative_rms", "run_fixture_levels", "run_levels"]
 
 #: (mesh rings per soft disc, strain increment), coarse to fine
 LEVELS: tuple[tuple[int, float], ...] = ((4, 0.02), (6, 0.02), (8, 0.02), (8, 0.01), (12, 0.01), (16, 0.005))
 
-#: mesh rings per soft piece of the full specimen in its fixture, coarse to fine, each at the
-#: fixture's default increment (``FIXTURE_D_STRAIN``); times and errors in docs/sim.md
-FIXTURE_LEVELS: tuple[int, ...] = (3, 4, 6)
+#: levels of the full specimen in its fixture, coarse to fine: mesh rings per soft piece at the
+#: fixture's default increment (``FIXTURE_D_STRAIN``), or (rings, friction passes, Δε) — the last
+#: the fine level (``FIXTURE_FINE``: 6 rings at Δε = 0.005); times and errors in docs/sim.md
+FIXTURE_LEVELS: tuple = (3, 4, 6, (FIXTURE_FINE_RINGS, 0, FIXTURE_FINE_D_STRAIN))
+
+
+def fixture_level(level) -> tuple[int, int, float | None]:
+    """(rings, friction passes, Δε or None for the scene's default) of a ``FIXTURE_LEVELS`` entry:
+    rings, (rings, passes) or (rings, passes, Δε)."""
+    if isinstance(level, int):
+        return level, 0, None
+    rings, passes, *d = level
+    return int(rings), int(passes), (float(d[0]) if d else None)
+
+
+def fixture_level_text(level) -> str:
+    """A level as ``bench accuracy --rings`` writes it: R, R:P, R@Δε or R:P@Δε."""
+    rings, passes, d = fixture_level(level)
+    return f"{rings}" + (f":{passes}" if passes else "") + (f"@{d:g}" if d is not None else "")
 
 
 @dataclass(frozen=True)
@@ -111,15 +129,18 @@ def run_fixture_levels(specimen, soft, hard, *, strain: float = -0.2, mu: float 
                        levels=FIXTURE_LEVELS, on_level=None) -> list[Level]:
     """Run the built-in simulator on ``specimen`` in its fixture at each level to ``strain``,
     with particle and wall friction μ (the paper's FE: 0.1).  A level is a mesh (rings), or
-    (rings, friction passes) — ``SceneResolution.friction_passes``, with friction only."""
+    (rings, friction passes[, Δε]) — ``SceneResolution.friction_passes``, with friction only
+    (``fixture_level``)."""
     from ..documents import SceneResolution
     from .specimen_scene import FIXTURE_MAX_ITERATIONS, scene_from_specimen
 
     out = []
     for level in levels:
-        rings, passes = (level, 0) if isinstance(level, int) else level
-        name = f"built-in {rings} rings" + (f", {passes} friction pass{'es' if passes > 1 else ''}" if passes else "")
+        rings, passes, d = fixture_level(level)
+        name = (f"built-in {rings} rings" + (f", {passes} friction pass{'es' if passes > 1 else ''}" if passes else "")
+                + (f", Δε {d:g}" if d is not None else ""))
         scene = scene_from_specimen(specimen, soft, hard, strain=strain, mu=mu, mu_wall=mu,
+                                    **({} if d is None else {"d_strain": d}),
                                     resolution=SceneResolution(rings=rings, max_iterations=FIXTURE_MAX_ITERATIONS,
                                                                friction_passes=passes))
         out.append(_timed_level(name, scene, on_level))

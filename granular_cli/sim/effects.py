@@ -16,6 +16,8 @@ friction               μ > 0                               friction (hard discs
 walls                  fixture scenes                      fixture_space.FixtureSpace, walls
 deformable-hard        E_hard / E0_soft < RIGID_RATIO,      elasticity (a second piece, the hard discs
                        or hard_particles = "deformable"     meshed like the soft ones), soft_contact
+hold                   loading.hold_strain > 0 (fixture     hold (the centres prescribed at F̄ X while
+                       scenes by default: the decks' hold)  |ε| ≤ hold_strain)
 =====================  =================================  ==========================
 """
 
@@ -80,6 +82,8 @@ def derive_effects(scene: Scene) -> tuple[str, ...]:
         effects.append("unloading")
     if scene.imperfections:
         effects.append("imperfections")
+    if scene.loading.hold_strain > 0:
+        effects.append("hold")
     if deformable and scene.resolution.contact_samples:
         raise UnsupportedEffectError(f"contact_samples = {scene.resolution.contact_samples} samples the soft "
                                      "boundary against rigid hard discs, but this scene meshes its hard discs; "

@@ -5,10 +5,10 @@ from __future__ import annotations
 import math
 from typing import get_args
 
-from ..documents import MIN_STRAIN, Design, DiscDoc, Scene, SceneImperfection, SceneLoading, SceneMaterial, SceneResolution
+from ..documents import MAX_HOLD_STRAIN, MIN_STRAIN, Design, DiscDoc, Scene, SceneImperfection, SceneLoading, SceneMaterial, SceneResolution
 from ..errors import InputError
 
-__all__ = ["FINE_D_STRAIN", "UNIT_CELL_D_STRAIN", "default_d_strain", "scene_from_design", "scene_material"]
+__all__ = ["FINE_D_STRAIN", "UNIT_CELL_D_STRAIN", "check_hold", "default_d_strain", "scene_from_design", "scene_material"]
 
 
 def scene_material(material) -> SceneMaterial:
@@ -38,7 +38,7 @@ def scene_from_design(design: Design, soft, hard, *, cells: tuple[int, int] = (1
                       unload: bool = False, d_strain: float | None = None, mu: float = 0.0,
                       resolution: SceneResolution | None = None,
                       imperfections: tuple[SceneImperfection, ...] = (), seed: int = 0,
-                      hard_particles: str = "auto") -> Scene:
+                      hard_particles: str = "auto", hold_strain: float = 0.0) -> Scene:
     """The unit-cell scene of ``design`` (its initial cell tiled m1 × m2).
 
     ``soft``, ``hard`` : material models (``granular_cli.materials``) for L and S discs.
@@ -48,6 +48,8 @@ def scene_from_design(design: Design, soft, hard, *, cells: tuple[int, int] = (1
     ``friction`` effect (sim/friction.py).
     ``hard_particles`` : "auto" (rigid when E_hard/E0_soft ≥ 100, else meshed) or "deformable".
     ``d_strain`` : the largest strain increment (default ``default_d_strain(cells, mu)``).
+    ``hold_strain`` : every disc's centre held at its affine position to |ε| = hold_strain
+    (effect ``hold``; default 0, none: the unit cell's figures in docs/sim.md are without one).
     """
     m1, m2 = cells
     if m1 < 1 or m2 < 1:
@@ -57,6 +59,7 @@ def scene_from_design(design: Design, soft, hard, *, cells: tuple[int, int] = (1
         raise InputError(f"strain = {target:g} must be compressive, in [{MIN_STRAIN:g}, 0)")
     if not math.isfinite(mu) or mu < 0:
         raise InputError(f"mu = {mu:g} must be a friction coefficient ≥ 0")
+    check_hold(hold_strain, target)
     c = design.initial_cell
     discs = []
     for i in range(m1):
@@ -73,10 +76,19 @@ def scene_from_design(design: Design, soft, hard, *, cells: tuple[int, int] = (1
         discs=tuple(discs), thickness_mm=design.thickness_mm,
         soft_material=scene_material(soft), hard_material=scene_material(hard),
         mu_particle=mu, mu_wall=0.0,
-        loading=SceneLoading(theta_deg=design.theta_deg, path=path, d_strain=d_strain),
+        loading=SceneLoading(theta_deg=design.theta_deg, path=path, d_strain=d_strain, hold_strain=hold_strain),
         resolution=resolution or SceneResolution(), imperfections=tuple(imperfections), seed=seed,
         hard_particles=check_hard_particles(hard_particles),
     )
+
+
+def check_hold(hold_strain: float, target: float, name: str = "hold_strain") -> float:
+    """``hold_strain`` if it is a holding step a scene loaded to ``target`` can have (finite,
+    0 ≤ hold < |target|, below ``MAX_HOLD_STRAIN``), else InputError naming ``name``."""
+    if not (math.isfinite(hold_strain) and 0.0 <= hold_strain < min(-target, MAX_HOLD_STRAIN)):
+        raise InputError(f"{name} = {hold_strain:g}; valid: 0 ≤ hold < {min(-target, MAX_HOLD_STRAIN):g} "
+                         f"(|ε| of the holding step, before the target strain {target:g}; 0: no hold)")
+    return hold_strain
 
 
 def check_hard_particles(value: str, name: str = "hard_particles") -> str:

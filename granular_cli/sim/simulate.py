@@ -26,6 +26,7 @@ from .contacts import contact_pieces
 from .elasticity import elastic_pieces
 from .fixture import build_fixture_system, fixture_pattern_matcher
 from .friction import Friction
+from .hold import Hold
 from .imperfections import apply_imperfections
 from .layout import Layout
 from .mesh import disc_mesh
@@ -195,6 +196,16 @@ def _solve_increment(system: System, x: np.ndarray, tol: float, max_it: int, fre
     return state.x.reshape(-1, 2), ok, state.iterations, np.array(energies)
 
 
+def _held(system: System, hold: Hold, free: np.ndarray, eps: float) -> np.ndarray:
+    """Newton's unknowns for the increment to ``eps`` under the holding step (effect
+    ``hold``), with ``system.pinned`` to match (the pinned rows of its Hessians)."""
+    t0 = time.perf_counter()
+    free_k = hold.free_at(free, eps)
+    system.pinned = np.flatnonzero(~free_k)
+    system.timings[hold.name] = system.timings.get(hold.name, 0.0) + time.perf_counter() - t0
+    return free_k
+
+
 def _still_falling(energies: list, max_it: int) -> bool:
     """Past ``max_it`` iterations, whether a solve goes on: up to ``_EXTEND``·max_it while the
     last max_it/4 iterations still lowered the energy by ≥ ``_PROGRESS`` of its whole drop
@@ -298,7 +309,8 @@ def simulate(scene: Scene, progress=None) -> Result:
     F_prev, eps_prev = np.eye(2), 0.0
     velocity = None          # non-affine part of dx/dε from the last converged increment
     warnings = []
-    schedule = strain_schedule(scene.loading.path, scene.loading.d_strain)
+    schedule = strain_schedule(scene.loading.path, scene.loading.d_strain, scene.loading.hold_strain)
+    hold = Hold(layout, scene.loading.hold_strain) if "hold" in effects else None
     at_rest = True           # x is still the stress-free start: its contacts carry no force
     for k, eps in enumerate(schedule):
         sub = [eps]
@@ -311,8 +323,9 @@ def simulate(scene: Scene, progress=None) -> Result:
             F = applied_gradient(theta, target)
             system.F_bar = F
             xp = _start(system, x_base, F_base, F, target - eps_base, velocity, at_rest)
+            free_k = free if hold is None else _held(system, hold, free, target)
             try:
-                xn, ok, its, hist = _solve_increment(system, xp, tol, res.max_iterations, free)
+                xn, ok, its, hist = _solve_increment(system, xp, tol, res.max_iterations, free_k)
             except FloatingPointError:       # even the start inverts an element
                 xn, ok, its, hist = xp, False, 0, np.zeros(0)
             its_total += its
@@ -320,7 +333,7 @@ def simulate(scene: Scene, progress=None) -> Result:
             if ok and res.friction_passes:
                 xn, its, hists, note = _friction_passes(system, res.friction_passes, x_base, F_base, xn, F,
                                                         lambda xs: _solve_increment(system, xs, tol, res.max_iterations,
-                                                                                    free))
+                                                                                    free_k))
                 its_total += its
                 hist_all.extend(hists)
                 if note:

@@ -14,9 +14,10 @@ import math
 
 from ..documents import DiscDoc, Scene, SceneLoading, ScenePart, SceneResolution, Specimen
 from ..errors import InputError
-from .scene import check_hard_particles, scene_material
+from .scene import check_hard_particles, check_hold, scene_material
 
-__all__ = ["scene_from_specimen", "FIXTURE_RINGS", "FIXTURE_MAX_ITERATIONS", "FIXTURE_D_STRAIN"]
+__all__ = ["scene_from_specimen", "FIXTURE_RINGS", "FIXTURE_MAX_ITERATIONS", "FIXTURE_D_STRAIN", "FIXTURE_HOLD_STRAIN",
+           "FIXTURE_FINE_RINGS", "FIXTURE_FINE_D_STRAIN"]
 
 #: Newton iterations per increment in a fixture scene: the finite specimen has floppy
 #: (mechanism) modes at small strain — its discs slide at the walls and roll on each other —
@@ -40,11 +41,24 @@ FIXTURE_RINGS = 4
 #: from the next one).  ``--d-strain`` chooses.
 FIXTURE_D_STRAIN = 0.02
 
+#: the fine fixture level (``granular scene SPECIMEN --fine``): 6 rings at Δε = 0.005, with the
+#: decks' hold.  Measured against CalculiX's finest specimen mesh (1.25 mm, μ = 0.1, to −0.2, seeds
+#: 0–7; docs/sim.md, "Fourteenth session"): 5.8–11.5 % RMS of σ_eng (median 8.2 %, six seeds of
+#: eight under 10 %) in 20–35 s, where the defaults (4 rings, Δε = 0.02) give 11.1–12.3 % on six
+#: seeds and 17.7–20.5 % on two in 7–10 s.
+FIXTURE_FINE_RINGS = 6
+FIXTURE_FINE_D_STRAIN = 0.005
+
+#: default holding step of a fixture scene (effect ``hold``, ``SceneLoading.hold_strain``): the
+#: full-specimen deck's, ``decks.full_specimen.FULL_HOLD_STRAIN`` (a test holds the two equal), so
+#: a scene and the deck made from the same specimen load alike.
+FIXTURE_HOLD_STRAIN = 0.01
+
 
 def scene_from_specimen(specimen: Specimen, soft, hard, *, strain: float | None = None, unload: bool = False,
                         d_strain: float = FIXTURE_D_STRAIN, mu: float = 0.0, mu_wall: float | None = None,
                         resolution: SceneResolution | None = None, imperfections=(), seed: int = 0,
-                        hard_particles: str = "auto") -> Scene:
+                        hard_particles: str = "auto", hold_strain: float = FIXTURE_HOLD_STRAIN) -> Scene:
     """The fixture scene of ``specimen`` (``fabrication.make_specimen``).
 
     ``soft``, ``hard`` : material models (``granular_cli.materials``).
@@ -56,6 +70,8 @@ def scene_from_specimen(specimen: Specimen, soft, hard, *, strain: float | None 
     ``imperfections`` : ``SceneImperfection``s (radius or position scatter); trimmed pieces are
     trimmed again from their scattered discs (``fixture``).
     ``hard_particles`` : "auto" (rigid when E_hard/E0_soft ≥ 100, else meshed) or "deformable".
+    ``hold_strain`` : every part's centre held at its affine position to |ε| = hold_strain, as
+    the full-specimen deck does (``FIXTURE_HOLD_STRAIN``; 0: no hold).
     """
     mu_wall = mu if mu_wall is None else mu_wall
     target = specimen.design.strain if strain is None else strain
@@ -64,6 +80,7 @@ def scene_from_specimen(specimen: Specimen, soft, hard, *, strain: float | None 
     for name, value in (("mu", mu), ("mu_wall", mu_wall)):
         if not math.isfinite(value) or value < 0:
             raise InputError(f"{name} = {value:g} must be a friction coefficient ≥ 0")
+    check_hold(hold_strain, target)
     discs, parts = [], []
     for p in specimen.parts:
         if p.kind == "hard" and p.shape != "full":
@@ -87,7 +104,7 @@ def scene_from_specimen(specimen: Specimen, soft, hard, *, strain: float | None 
         discs=tuple(discs), parts=tuple(parts), thickness_mm=specimen.thickness_mm,
         soft_material=scene_material(soft), hard_material=scene_material(hard),
         mu_particle=mu, mu_wall=mu_wall,
-        loading=SceneLoading(theta_deg=90.0, path=path, d_strain=d_strain),
+        loading=SceneLoading(theta_deg=90.0, path=path, d_strain=d_strain, hold_strain=hold_strain),
         resolution=resolution or SceneResolution(rings=FIXTURE_RINGS, max_iterations=FIXTURE_MAX_ITERATIONS),
         imperfections=tuple(imperfections), seed=seed, hard_particles=check_hard_particles(hard_particles),
     )

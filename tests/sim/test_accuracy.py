@@ -41,14 +41,16 @@ def test_bench_accuracy_specimen_levels(tmp_path):
     """--specimen: the built-in levels run on the 111-part specimen in its fixture (μ = 0.1 by
     default, the paper's), finest level the reference when CalculiX is left out; finer levels
     have more dof."""
-    r = run_cli("bench", "accuracy", "--specimen", "--ccx-mesh", "", "--rings", "2,3:1", "--strain", "-0.03",
+    r = run_cli("bench", "accuracy", "--specimen", "--ccx-mesh", "", "--rings", "2,2@0.01,3:1", "--strain", "-0.03",
                 "--json", env={"GRANULAR_DB": str(tmp_path / "db.sqlite")})
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     assert out["model"] == "specimen" and out["mu"] == 0.1 and out["reference"] == "built-in 3 rings, 1 friction pass"
     lv = out["levels"]
-    assert [x["name"] for x in lv] == ["built-in 2 rings", "built-in 3 rings, 1 friction pass"]
-    assert lv[0]["dof"] < lv[1]["dof"] and lv[1]["error"] == 0.0 and np.isfinite(lv[0]["error"])
+    assert [x["name"] for x in lv] == ["built-in 2 rings", "built-in 2 rings, Δε 0.01", "built-in 3 rings, 1 friction pass"]
+    assert lv[0]["dof"] < lv[2]["dof"] and lv[2]["error"] == 0.0 and np.isfinite(lv[0]["error"])
+    # the hold ends on −0.01, so the 0.01 level reaches −0.02 and −0.03; the default (0.02) does not stop at −0.02
+    assert len(lv[1]["strain"]) == 3 and len(lv[0]["strain"]) == 2
     assert all(min(x["strain"]) == pytest.approx(-0.03) for x in lv)
     assert all(x["compared_over"] == [pytest.approx(-0.03), 0.0] and x["converged"] for x in lv)
 
@@ -101,7 +103,14 @@ def test_fixture_levels_parse_rings_and_friction_passes():
 
     assert parse_fixture_levels("3,4,4:1,6", 0.1) == [3, 4, (4, 1), 6]
     assert parse_fixture_levels("16,2:0", 0.0) == [16, 2]
-    for bad, mu in (("4:1", 0.0), ("4:6", 0.1), ("17", 0.1), ("4:1:2", 0.1), ("", 0.1), ("a", 0.1)):
+    assert parse_fixture_levels("4,6@0.005,4:1@0.01", 0.1) == [4, (6, 0, 0.005), (4, 1, 0.01)]
+    from granular_cli.sim.accuracy import FIXTURE_LEVELS, fixture_level, fixture_level_text
+
+    # the default levels written out and read back are themselves (the CLI's default text)
+    text = ",".join(fixture_level_text(lv) for lv in FIXTURE_LEVELS)
+    assert [fixture_level(lv) for lv in parse_fixture_levels(text, 0.1)] == [fixture_level(lv) for lv in FIXTURE_LEVELS]
+    for bad, mu in (("4:1", 0.0), ("4:6", 0.1), ("17", 0.1), ("4:1:2", 0.1), ("", 0.1), ("a", 0.1),
+                    ("4@0", 0.1), ("4@0.2", 0.1), ("4@nan", 0.1), ("4@x", 0.1)):
         with pytest.raises(InputError, match="--rings"):
             parse_fixture_levels(bad, mu)
 

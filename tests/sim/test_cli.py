@@ -98,7 +98,7 @@ def test_specimen_scene_is_a_fixture_and_simulates(cli, tmp_path):
     r = cli("simulate", s, "--json")
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
-    assert out["effects"] == ["contact", "soft-hyperelastic", "walls", "rigid-hard"]
+    assert out["effects"] == ["contact", "soft-hyperelastic", "walls", "rigid-hard", "hold"]   # the decks' hold
     assert all(v == v for v in out["stress_MPa"]) and out["stress_MPa"][-1] <= 0
     r = cli("scene", sp, "--cells", "2x2", "-o", tmp_path / "bad.json")
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--cells" in r.stderr

@@ -75,7 +75,7 @@ def test_fixture_scene_of_the_paper_specimen_has_every_part(specimen, tmp_path):
     path = tmp_path / "fixture.json"
     path.write_text(sc.to_json())
     assert load_document(path, expect=("scene",)) == sc                     # round trip
-    assert derive_effects(sc) == ("contact", "soft-hyperelastic", "walls", "rigid-hard")
+    assert derive_effects(sc) == ("contact", "soft-hyperelastic", "walls", "rigid-hard", "hold")   # the decks' hold
     system, x = build_system(sc)
     L = system.layout
     assert L.n_soft == 45 and L.n_hard == 66
@@ -390,10 +390,15 @@ def test_paper_specimen_to_modest_strain_converges(specimen, mu):
         for e in hist:
             assert np.all(np.diff(e) <= 1e-12 * max(1.0, abs(e[0])))
     assert r.order_parameter[0] == 0.0                                  # P8': no hard partners at the start
-    # σ_eng ≈ 0 here (the floppy start): the run says so, naming the strains
+    # σ_eng ≈ 0 at the increment after the hold (the floppy start; with friction the held packing
+    # keeps some load, docs/sim.md "Fourteenth session"): the run says so, naming the strains
     idle = np.abs(r.stress_MPa) < 1e-3 * SOFT.G0_MPa
     notes = [w for w in r.warnings if "carried no load" in w]
-    assert idle.any() and len(notes) == 1 and f"at {int(idle.sum())} of {len(r.strain)} increments" in notes[0]
+    assert r.stress_MPa[0] < -1e-3 * SOFT.G0_MPa                       # held to −0.01: the plate is loaded
+    assert idle.any() or mu > 0
+    assert len(notes) == int(idle.any())
+    if idle.any():
+        assert f"at {int(idle.sum())} of {len(r.strain)} increments" in notes[0]
 
 
 @pytest.mark.slow

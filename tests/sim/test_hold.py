@@ -1,0 +1,100 @@
+"""Effect ``hold``: the FE decks' holding step in a scene (``SceneLoading.hold_strain``).
+
+While |ε| ≤ hold_strain every body's centre is prescribed at its affine position F̄ X, then
+released; the schedule ends an increment on −hold_strain; the fixture default is the
+full-specimen deck's hold, so a scene and its deck load alike.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from pydantic import ValidationError
+
+from granular_cli.decks.full_specimen import FULL_HOLD_STRAIN
+from granular_cli.documents import SceneLoading, SceneResolution
+from granular_cli.errors import InputError
+from granular_cli.fabrication import make_specimen
+from granular_cli.geometry.design import make_design
+from granular_cli.materials import shipped_material
+from granular_cli.sim import FIXTURE_HOLD_STRAIN, derive_effects, scene_from_design, scene_from_specimen, simulate
+from granular_cli.sim.path import strain_schedule
+
+SOFT, HARD = shipped_material("DM60"), shipped_material("VeroWhite")
+
+
+def test_the_fixture_default_is_the_decks_hold():
+    assert FIXTURE_HOLD_STRAIN == FULL_HOLD_STRAIN
+
+
+def test_the_schedule_ends_an_increment_on_the_hold():
+    s = strain_schedule((-0.1,), 0.02, hold_strain=0.01)
+    assert s[0] == pytest.approx(-0.01, abs=1e-15)
+    assert s[-1] == -0.1
+    assert np.all(np.diff(s) < 0) and np.all(np.diff(s) >= -0.02 - 1e-12)
+    # no hold: the schedule of before
+    assert np.array_equal(strain_schedule((-0.1,), 0.02, 0.0), strain_schedule((-0.1,), 0.02))
+    assert strain_schedule((-0.1,), 0.02)[0] == pytest.approx(-0.02)
+
+
+@pytest.mark.parametrize("hold", [-0.01, 0.2, 0.1, math.nan, math.inf])
+def test_a_document_refuses_a_hold_it_cannot_have(hold):
+    with pytest.raises(ValidationError):
+        SceneLoading(theta_deg=30.0, path=(-0.2,), hold_strain=hold)
+
+
+def test_a_hold_must_end_before_the_first_waypoint():
+    with pytest.raises(ValidationError, match="first waypoint"):
+        SceneLoading(theta_deg=30.0, path=(-0.01, 0.0), hold_strain=0.01)
+    assert SceneLoading(theta_deg=30.0, path=(-0.02, 0.0), hold_strain=0.01).hold_strain == 0.01
+
+
+@pytest.mark.parametrize("hold", [-0.001, 0.05, math.nan])
+def test_the_scene_builders_refuse_a_bad_hold_naming_it(hold):
+    with pytest.raises(InputError, match="hold_strain"):
+        scene_from_design(make_design(), SOFT, HARD, strain=-0.05, hold_strain=hold)
+
+
+def test_hold_is_an_effect_only_when_asked():
+    spec = make_specimen(make_design(), (2, 1))
+    assert "hold" in derive_effects(scene_from_specimen(spec, SOFT, HARD, strain=-0.05))
+    assert "hold" not in derive_effects(scene_from_specimen(spec, SOFT, HARD, strain=-0.05, hold_strain=0.0))
+    assert "hold" not in derive_effects(scene_from_design(make_design(), SOFT, HARD, strain=-0.05))
+    assert "hold" in derive_effects(scene_from_design(make_design(), SOFT, HARD, strain=-0.05, hold_strain=0.003))
+
+
+@pytest.fixture(scope="module")
+def held_run():
+    """A 2×1 specimen with friction, held to −0.01 in two increments, then released to −0.03."""
+    spec = make_specimen(make_design(), (2, 1))
+    scene = scene_from_specimen(spec, SOFT, HARD, strain=-0.03, d_strain=0.005, mu=0.1, hold_strain=0.01,
+                                resolution=SceneResolution(rings=3, max_iterations=200))
+    scene = scene.model_copy(update={"snapshot_every": 1})     # a frame of every increment
+    return scene, simulate(scene)
+
+
+def test_the_centres_sit_at_their_affine_positions_during_the_hold_only(held_run):
+    scene, r = held_run
+    L = r.layout
+    centres = np.concatenate([L.centre_nodes(), L.hard_points()])
+    x0 = r.frames[0][1][centres]                        # the jittered start
+    assert np.all(r.converged) and r.strain[1] == pytest.approx(-0.01, abs=1e-12)
+    frames = {round(e, 6): (x, F) for e, x, F in r.frames}
+    assert set(np.round(r.strain, 6)) <= set(frames)
+    for eps in r.strain:
+        x, F = frames[round(eps, 6)]
+        off = np.abs(x[centres] - x0 @ F.T).max()
+        if abs(eps) <= 0.01 + 1e-12:
+            assert off < 1e-12                          # prescribed: exact to rounding
+        else:
+            assert off > 1e-4                           # released: the parts move off the affine map
+
+
+def test_a_held_run_carries_the_plate_load_and_stays_finite(held_run):
+    scene, r = held_run
+    assert "hold" in r.effects and "hold" in r.timings
+    assert np.all(np.isfinite(r.stress_MPa)) and np.all(r.stress_MPa <= 1e-9)
+    assert r.stress_MPa[1] < 0                          # the held specimen presses on the plate
+    for hist in r.energy_histories:                     # Newton lowers the energy within every solve
+        for h in hist:
+            assert np.all(np.diff(h) <= 1e-9 * max(1.0, abs(h[0])))
