@@ -28,10 +28,14 @@ def test_the_fixture_default_is_the_decks_hold():
 
 
 def test_the_schedule_ends_an_increment_on_the_hold():
-    s = strain_schedule((-0.1,), 0.02, hold_strain=0.01)
-    assert s[0] == pytest.approx(-0.01, abs=1e-15)
-    assert s[-1] == -0.1
-    assert np.all(np.diff(s) < 0) and np.all(np.diff(s) >= -0.02 - 1e-12)
+    """−hold is a waypoint: the first increment ends on it, the rest of the first leg is split
+    evenly in steps ≤ Δε (at the fixture's 0.02: −0.01, −0.029, −0.048, …; docs/sim.md says why
+    not −0.01, −0.02, −0.04, …)."""
+    s = strain_schedule((-0.2,), 0.02, hold_strain=0.01)
+    assert s[0] == pytest.approx(-0.01, abs=1e-15) and s[-1] == -0.2 and len(s) == 11
+    assert np.all(np.diff(s) < 0) and np.allclose(np.diff(s[1:]), -0.019)
+    fine = strain_schedule((-0.2,), 0.005, hold_strain=0.01)      # on the grid already: the same schedule
+    assert np.allclose(fine, strain_schedule((-0.2,), 0.005))
     # no hold: the schedule of before
     assert np.array_equal(strain_schedule((-0.1,), 0.02, 0.0), strain_schedule((-0.1,), 0.02))
     assert strain_schedule((-0.1,), 0.02)[0] == pytest.approx(-0.02)
@@ -78,7 +82,7 @@ def test_the_centres_sit_at_their_affine_positions_during_the_hold_only(held_run
     L = r.layout
     centres = np.concatenate([L.centre_nodes(), L.hard_points()])
     x0 = r.frames[0][1][centres]                        # the jittered start
-    assert np.all(r.converged) and r.strain[1] == pytest.approx(-0.01, abs=1e-12)
+    assert np.all(r.converged) and r.strain[1] == pytest.approx(-0.01, abs=1e-12)   # Δε 0.005: two held increments
     frames = {round(e, 6): (x, F) for e, x, F in r.frames}
     assert set(np.round(r.strain, 6)) <= set(frames)
     for eps in r.strain:
@@ -98,3 +102,42 @@ def test_a_held_run_carries_the_plate_load_and_stays_finite(held_run):
     for hist in r.energy_histories:                     # Newton lowers the energy within every solve
         for h in hist:
             assert np.all(np.diff(h) <= 1e-9 * max(1.0, abs(h[0])))
+
+
+def test_scene_cli_hold_and_fine(tmp_path):
+    """``granular scene``: a fixture scene is held to the deck's −0.01 unless ``--hold 0``; ``--fine``
+    is 6 rings at Δε 0.005 (``--rings`` still overrides); bad values exit 2 with one line naming
+    ``--hold`` and write nothing."""
+    import json
+
+    from tests.conftest import run_cli
+
+    d, sp = tmp_path / "design.json", tmp_path / "specimen.json"
+    assert run_cli("design", "-o", d).returncode == 0
+    assert run_cli("specimen", d, "--cells", "2x1", "-o", sp).returncode == 0
+
+    def scene(*args):
+        out = tmp_path / f"s{len(list(tmp_path.iterdir()))}.json"
+        r = run_cli("scene", *args, "-o", out)
+        return r, (json.loads(out.read_text()) if r.returncode == 0 else None), out
+
+    r, doc, _ = scene(sp)
+    assert r.returncode == 0 and doc["loading"]["hold_strain"] == FIXTURE_HOLD_STRAIN
+    assert "held to ε = -0.01" in r.stdout
+    r, doc, _ = scene(sp, "--hold", "0")
+    assert doc["loading"]["hold_strain"] == 0.0
+    r, doc, _ = scene(sp, "--fine")
+    assert (doc["resolution"]["rings"], doc["loading"]["d_strain"]) == (6, 0.005)
+    r, doc, _ = scene(sp, "--fine", "--rings", "5")
+    assert (doc["resolution"]["rings"], doc["loading"]["d_strain"]) == (5, 0.005)
+    r, doc, _ = scene(d)                                   # a unit cell: no hold unless asked
+    assert doc["loading"]["hold_strain"] == 0.0
+    r, doc, _ = scene(d, "--hold", "0.003")
+    assert doc["loading"]["hold_strain"] == 0.003
+    for args, shown in (((sp, "--hold", "0.5"), "0.5"), ((sp, "--hold", "nan"), "nan"), ((sp, "--hold", "-0.01"), "-0.01"),
+                        ((sp, "--strain", "-0.01", "--hold", "0.01"), "0.01")):
+        r, _, out = scene(*args)
+        assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--hold" in r.stderr and shown in r.stderr, r.stderr
+        assert not out.exists()
+    r, _, out = scene(d, "--fine")
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--fine" in r.stderr and not out.exists()
