@@ -26,23 +26,34 @@ __all__ = ["Hold"]
 
 
 class Hold:
-    """``free_at(free, eps)``: Newton's unknowns for the increment to ``eps`` — ``free``
-    with the held points' dofs removed while |ε| ≤ hold_strain."""
+    """``free_at(free, k)``: Newton's unknowns for increment ``k`` of the schedule — ``free``
+    with the held points' dofs removed in the increments of the holding step, those of the
+    first (loading) leg up to −hold_strain (``last_increment``); a path that comes back
+    through |ε| ≤ hold_strain is not held again."""
 
     name = "hold"
 
-    def __init__(self, layout: Layout, hold_strain: float):
+    def __init__(self, layout: Layout, hold_strain: float, schedule: np.ndarray):
         self.hold_strain = float(hold_strain)
         points = np.concatenate([layout.centre_nodes(), layout.hard_points()]).astype(np.int64)
         self.dofs = np.concatenate([2 * points, 2 * points + 1])
+        self.last = self.last_increment(schedule, self.hold_strain)
 
-    def holds(self, eps: float) -> bool:
-        """Whether the increment to ``eps`` is part of the holding step (1e-12: the schedule's
-        waypoint at −hold_strain may round)."""
-        return abs(eps) <= self.hold_strain + 1e-12
+    @staticmethod
+    def last_increment(schedule: np.ndarray, hold_strain: float) -> int:
+        """Index of the schedule's increment that ends the hold (``path.strain_schedule`` puts
+        −hold_strain in the first leg; 1e-12: its rounding)."""
+        hit = np.flatnonzero(np.abs(np.asarray(schedule) + hold_strain) < 1e-12)
+        if not len(hit):
+            raise ValueError(f"the schedule has no increment ending on the hold, ε = {-hold_strain:g}")
+        return int(hit[0])
 
-    def free_at(self, free: np.ndarray, eps: float) -> np.ndarray:
-        if not self.holds(eps):
+    def holds(self, k: int) -> bool:
+        """Whether increment ``k`` (and every cut-back part of it) is part of the holding step."""
+        return k <= self.last
+
+    def free_at(self, free: np.ndarray, k: int) -> np.ndarray:
+        if not self.holds(k):
             return free
         out = free.copy()
         out[self.dofs] = False

@@ -196,11 +196,11 @@ def _solve_increment(system: System, x: np.ndarray, tol: float, max_it: int, fre
     return state.x.reshape(-1, 2), ok, state.iterations, np.array(energies)
 
 
-def _held(system: System, hold: Hold, free: np.ndarray, eps: float) -> np.ndarray:
-    """Newton's unknowns for the increment to ``eps`` under the holding step (effect
-    ``hold``), with ``system.pinned`` to match (the pinned rows of its Hessians)."""
+def _held(system: System, hold: Hold, free: np.ndarray, k: int) -> np.ndarray:
+    """Newton's unknowns for increment ``k`` under the holding step (effect ``hold``), with
+    ``system.pinned`` to match (the pinned rows of its Hessians)."""
     t0 = time.perf_counter()
-    free_k = hold.free_at(free, eps)
+    free_k = hold.free_at(free, k)
     system.pinned = np.flatnonzero(~free_k)
     system.timings[hold.name] = system.timings.get(hold.name, 0.0) + time.perf_counter() - t0
     return free_k
@@ -310,7 +310,7 @@ def simulate(scene: Scene, progress=None) -> Result:
     velocity = None          # non-affine part of dx/dε from the last converged increment
     warnings = []
     schedule = strain_schedule(scene.loading.path, scene.loading.d_strain, scene.loading.hold_strain)
-    hold = Hold(layout, scene.loading.hold_strain) if "hold" in effects else None
+    hold = Hold(layout, scene.loading.hold_strain, schedule) if "hold" in effects else None
     at_rest = True           # x is still the stress-free start: its contacts carry no force
     for k, eps in enumerate(schedule):
         sub = [eps]
@@ -323,7 +323,7 @@ def simulate(scene: Scene, progress=None) -> Result:
             F = applied_gradient(theta, target)
             system.F_bar = F
             xp = _start(system, x_base, F_base, F, target - eps_base, velocity, at_rest)
-            free_k = free if hold is None else _held(system, hold, free, target)
+            free_k = free if hold is None else _held(system, hold, free, k)
             try:
                 xn, ok, its, hist = _solve_increment(system, xp, tol, res.max_iterations, free_k)
             except FloatingPointError:       # even the start inverts an element

@@ -141,3 +141,20 @@ def test_scene_cli_hold_and_fine(tmp_path):
         assert not out.exists()
     r, _, out = scene(d, "--fine")
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--fine" in r.stderr and not out.exists()
+
+
+def test_a_path_back_through_the_hold_is_not_held_again():
+    """Unloading (−0.03 → 0) passes |ε| ≤ hold again: those increments are free (only the first
+    leg's, up to −hold, are the holding step), so the parts are off the affine map there."""
+    spec = make_specimen(make_design(), (2, 1))
+    scene = scene_from_specimen(spec, SOFT, HARD, strain=-0.03, unload=True, d_strain=0.01, hold_strain=0.01,
+                                resolution=SceneResolution(rings=3, max_iterations=200))
+    r = simulate(scene.model_copy(update={"snapshot_every": 1}))
+    assert "unloading" in r.effects and "hold" in r.effects
+    assert np.allclose(r.strain, [-0.01, -0.02, -0.03, -0.02, -0.01, 0.0])
+    L = r.layout
+    centres = np.concatenate([L.centre_nodes(), L.hard_points()])
+    x0 = r.frames[0][1][centres]
+    off = [np.abs(x[centres] - x0 @ F.T).max() for _, x, F in r.frames[1:]]
+    assert off[0] < 1e-12                                   # loading to −0.01: held
+    assert min(off[1:]) > 1e-4                              # after it, also back at −0.01 and 0: free
