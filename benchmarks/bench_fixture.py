@@ -31,6 +31,7 @@ import numpy as np  # noqa: E402
 
 from granular_cli.documents import SceneResolution  # noqa: E402
 from granular_cli.errors import InputError  # noqa: E402
+from pydantic import ValidationError  # noqa: E402
 from granular_cli.fabrication import make_specimen  # noqa: E402
 from granular_cli.geometry.design import make_design  # noqa: E402
 from granular_cli.materials import shipped_material  # noqa: E402
@@ -74,6 +75,9 @@ def main() -> None:
     spec = make_specimen(make_design(), (5, 3))
     try:
         scene = _scene(spec, a)
+    except ValidationError as exc:                   # a bad option the document refuses: its field and words
+        e = exc.errors()[0]
+        _refuse(f"{'.'.join(str(v) for v in e['loc'])} = {e.get('input')!r}: {e['msg']}")
     except (InputError, ValueError) as exc:          # a bad option: one line, exit 2 (the scene's own words)
         _refuse(str(exc).splitlines()[0])
     if a.perturbation is not None:

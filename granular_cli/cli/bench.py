@@ -197,24 +197,29 @@ def register(app: typer.Typer) -> None:
     app.add_typer(bench_app, name="bench")
 
 
+#: the smallest strain increment a ``--rings`` level may ask for: 0.0005 is 400 increments to −0.2,
+#: already hours at 6 rings (the fine level is 0.005)
+MIN_LEVEL_D_STRAIN = 0.0005
+
+
 def parse_fixture_levels(text: str, mu: float) -> list:
     """``--rings`` of ``bench accuracy --specimen``: "3,4,4:1,6@0.005" -> [3, 4, (4, 1), (6, 0, 0.005)] —
     rings, (rings, friction passes), or (rings, passes, Δε) (``sim.accuracy.fixture_level``);
     InputError naming the option otherwise."""
     valid = (f"each level R[:P][@D]: 2 … 16 rings, 0 … {MAX_FRICTION_PASSES} friction passes after a ':', "
-             "a strain increment 0 < D ≤ 0.1 after an '@'")
+             f"a strain increment {MIN_LEVEL_D_STRAIN:g} ≤ D ≤ 0.1 after an '@'")
     levels = []
     for item in (r.strip() for r in text.split(",")):
         if not item:
             continue
-        head, _, step = item.partition("@")
+        head, at, step = item.partition("@")
         try:
             lv = [int(v) for v in head.split(":")]
-            d = float(step) if step else None
+            d = float(step) if at else None
         except ValueError:
             raise InputError(f"--rings {text!r}: level {item!r} is not R[:P][@D]; valid: {valid}") from None
         if not (len(lv) in (1, 2) and 2 <= lv[0] <= 16 and (len(lv) == 1 or 0 <= lv[1] <= MAX_FRICTION_PASSES)
-                and (d is None or (math.isfinite(d) and 0 < d <= 0.1))):
+                and (d is None or (math.isfinite(d) and MIN_LEVEL_D_STRAIN <= d <= 0.1))):
             raise InputError(f"--rings {text!r}: level {item!r} is out of range; valid: {valid}")
         levels.append((lv[0], lv[1] if len(lv) == 2 else 0, d))
     if not levels:

@@ -16,8 +16,8 @@ friction               μ > 0                               friction (hard discs
 walls                  fixture scenes                      fixture_space.FixtureSpace, walls
 deformable-hard        E_hard / E0_soft < RIGID_RATIO,      elasticity (a second piece, the hard discs
                        or hard_particles = "deformable"     meshed like the soft ones), soft_contact
-hold                   loading.hold_strain > 0 (fixture     hold (the centres prescribed at F̄ X while
-                       scenes by default: the decks' hold)  |ε| ≤ hold_strain)
+hold                   loading.hold_strain > 0 (fixture     hold (the centres prescribed at F̄ X in the
+                       scenes by default: the decks' hold)  first leg's increments up to −hold_strain)
 =====================  =================================  ==========================
 """
 

@@ -3,16 +3,17 @@
 The CalculiX decks begin with a short step in which every part's centre node is held at its
 affine position F̄ X while the plate moves (``decks.full_specimen.FULL_HOLD_STRAIN`` = 0.01 for
 the full specimen): it lets the initially tangent contacts close before the parts are free.
-A scene with ``loading.hold_strain`` > 0 does the same: in every increment to a strain with
-|ε| ≤ hold_strain the centre point of every body — a meshed body's centre node, a rigid
-disc's centre — is prescribed (taken out of Newton's unknowns) where the affine predictor
-puts it, F̄(ε) X; after it they are free.  The turns of rigid discs stay free, as a held node
+A scene with ``loading.hold_strain`` > 0 does the same: in the first leg's increments up to
+ε = −hold_strain (``path.strain_schedule`` ends one there) the centre point of every body — a
+meshed body's centre node, a rigid disc's centre — is prescribed (taken out of Newton's
+unknowns) where the affine predictor puts it, F̄(ε) X; after them they are free, also when an
+unloading path comes back through |ε| ≤ hold_strain.  The turns of rigid discs stay free, as a held node
 leaves a meshed disc free to turn.  σ_eng during the hold is the plate's, as in the deck's
 result (there the held nodes carry load too).
 
 On the paper's specimen (docs/sim.md, "Fourteenth session") it matters at the fine level (6 rings,
 Δε = 0.005): held, σ_eng is within 10 % RMS of CalculiX's on six seeds of eight (median 8.2 %),
-free on none (10–21 %, floppy to −0.04 on some); at the default 4 rings it changes the median
+free on none of seeds 0–4 (10–21 %, floppy to −0.04 on some); at the default 4 rings it changes the median
 little (11.6 against 11.7 %).
 """
 

@@ -85,6 +85,8 @@ def scene_from_design(design: Design, soft, hard, *, cells: tuple[int, int] = (1
 def check_hold(hold_strain: float, target: float, name: str = "hold_strain") -> float:
     """``hold_strain`` if it is a holding step a scene loaded to ``target`` can have (finite,
     0 ≤ hold < |target|, below ``MAX_HOLD_STRAIN``), else InputError naming ``name``."""
+    if not (math.isfinite(target) and target < 0):
+        raise InputError(f"strain = {target:g}: a holding step needs a compressive target strain (ε < 0)")
     if not (math.isfinite(hold_strain) and 0.0 <= hold_strain < min(-target, MAX_HOLD_STRAIN)):
         raise InputError(f"{name} = {hold_strain:g}; valid: 0 ≤ hold < {min(-target, MAX_HOLD_STRAIN):g} "
                          f"(|ε| of the holding step, before the target strain {target:g}; 0: no hold)")

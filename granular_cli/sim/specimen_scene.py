@@ -45,7 +45,7 @@ FIXTURE_D_STRAIN = 0.02
 #: decks' hold.  Measured against CalculiX's finest specimen mesh (1.25 mm, μ = 0.1, to −0.2, seeds
 #: 0–7; docs/sim.md, "Fourteenth session"): 5.8–11.5 % RMS of σ_eng (median 8.2 %, six seeds of
 #: eight under 10 %) in 20–35 s, where the defaults (4 rings, Δε = 0.02) give 11.1–12.3 % on six
-#: seeds and 17.7–20.5 % on two in 7–10 s.
+#: seeds and 17.7–20.5 % on two in 7.6–10.5 s.
 FIXTURE_FINE_RINGS = 6
 FIXTURE_FINE_D_STRAIN = 0.005
 
@@ -58,7 +58,7 @@ FIXTURE_HOLD_STRAIN = 0.01
 def scene_from_specimen(specimen: Specimen, soft, hard, *, strain: float | None = None, unload: bool = False,
                         d_strain: float = FIXTURE_D_STRAIN, mu: float = 0.0, mu_wall: float | None = None,
                         resolution: SceneResolution | None = None, imperfections=(), seed: int = 0,
-                        hard_particles: str = "auto", hold_strain: float = FIXTURE_HOLD_STRAIN) -> Scene:
+                        hard_particles: str = "auto", hold_strain: float | None = None) -> Scene:
     """The fixture scene of ``specimen`` (``fabrication.make_specimen``).
 
     ``soft``, ``hard`` : material models (``granular_cli.materials``).
@@ -71,7 +71,8 @@ def scene_from_specimen(specimen: Specimen, soft, hard, *, strain: float | None 
     trimmed again from their scattered discs (``fixture``).
     ``hard_particles`` : "auto" (rigid when E_hard/E0_soft ≥ 100, else meshed) or "deformable".
     ``hold_strain`` : every part's centre held at its affine position to |ε| = hold_strain, as
-    the full-specimen deck does (``FIXTURE_HOLD_STRAIN``; 0: no hold).
+    the full-specimen deck does; default ``FIXTURE_HOLD_STRAIN``, or none for a target strain no
+    further than it (the deck then holds to the target: nothing would be left to release); 0: no hold.
     """
     mu_wall = mu if mu_wall is None else mu_wall
     target = specimen.design.strain if strain is None else strain
@@ -80,6 +81,8 @@ def scene_from_specimen(specimen: Specimen, soft, hard, *, strain: float | None 
     for name, value in (("mu", mu), ("mu_wall", mu_wall)):
         if not math.isfinite(value) or value < 0:
             raise InputError(f"{name} = {value:g} must be a friction coefficient ≥ 0")
+    if hold_strain is None:
+        hold_strain = FIXTURE_HOLD_STRAIN if -target > FIXTURE_HOLD_STRAIN else 0.0
     check_hold(hold_strain, target)
     discs, parts = [], []
     for p in specimen.parts:

@@ -110,7 +110,8 @@ def test_fixture_levels_parse_rings_and_friction_passes():
     text = ",".join(fixture_level_text(lv) for lv in FIXTURE_LEVELS)
     assert [fixture_level(lv) for lv in parse_fixture_levels(text, 0.1)] == [fixture_level(lv) for lv in FIXTURE_LEVELS]
     for bad, mu in (("4:1", 0.0), ("4:6", 0.1), ("17", 0.1), ("4:1:2", 0.1), ("", 0.1), ("a", 0.1),
-                    ("4@0", 0.1), ("4@0.2", 0.1), ("4@nan", 0.1), ("4@x", 0.1)):
+                    ("4@0", 0.1), ("4@0.2", 0.1), ("4@nan", 0.1), ("4@x", 0.1), ("4@", 0.1), ("4:0@", 0.1),
+                    ("4@1e-9", 0.1)):
         with pytest.raises(InputError, match="--rings"):
             parse_fixture_levels(bad, mu)
 

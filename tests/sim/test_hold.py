@@ -1,7 +1,7 @@
 """Effect ``hold``: the FE decks' holding step in a scene (``SceneLoading.hold_strain``).
 
-While |ε| ≤ hold_strain every body's centre is prescribed at its affine position F̄ X, then
-released; the schedule ends an increment on −hold_strain; the fixture default is the
+In the first leg's increments up to −hold_strain every body's centre is prescribed at its
+affine position F̄ X, then released (also on a path that comes back); the schedule ends an increment on −hold_strain; the fixture default is the
 full-specimen deck's hold, so a scene and its deck load alike.
 """
 
@@ -59,6 +59,16 @@ def test_the_scene_builders_refuse_a_bad_hold_naming_it(hold):
         scene_from_design(make_design(), SOFT, HARD, strain=-0.05, hold_strain=hold)
 
 
+def test_a_fixture_loaded_no_further_than_the_hold_has_none_by_default():
+    """The deck clips its hold to the target; the scene's default leaves nothing to release out."""
+    spec = make_specimen(make_design(), (2, 1))
+    for strain in (-0.005, -0.01):
+        assert scene_from_specimen(spec, SOFT, HARD, strain=strain).loading.hold_strain == 0.0
+    assert scene_from_specimen(spec, SOFT, HARD, strain=-0.011).loading.hold_strain == FIXTURE_HOLD_STRAIN
+    with pytest.raises(InputError, match="hold_strain"):         # asked for, it must fit
+        scene_from_specimen(spec, SOFT, HARD, strain=-0.01, hold_strain=0.01)
+
+
 def test_hold_is_an_effect_only_when_asked():
     spec = make_specimen(make_design(), (2, 1))
     assert "hold" in derive_effects(scene_from_specimen(spec, SOFT, HARD, strain=-0.05))
@@ -98,7 +108,7 @@ def test_a_held_run_carries_the_plate_load_and_stays_finite(held_run):
     scene, r = held_run
     assert "hold" in r.effects and "hold" in r.timings
     assert np.all(np.isfinite(r.stress_MPa)) and np.all(r.stress_MPa <= 1e-9)
-    assert r.stress_MPa[1] < 0                          # the held specimen presses on the plate
+    assert r.stress_MPa[1] < -1e-3 * SOFT.G0_MPa        # held, the specimen presses on the plate (free: ≈ 1e-7 MPa)
     for hist in r.energy_histories:                     # Newton lowers the energy within every solve
         for h in hist:
             assert np.all(np.diff(h) <= 1e-9 * max(1.0, abs(h[0])))
@@ -151,6 +161,10 @@ def test_a_path_back_through_the_hold_is_not_held_again():
                                 resolution=SceneResolution(rings=3, max_iterations=200))
     r = simulate(scene.model_copy(update={"snapshot_every": 1}))
     assert "unloading" in r.effects and "hold" in r.effects
+    from granular_cli.sim.hold import Hold
+
+    s = strain_schedule((-0.03, 0.0), 0.01, 0.01)
+    assert [Hold(r.layout, 0.01, s).holds(k) for k in range(len(s))] == [True] + [False] * 5
     assert np.allclose(r.strain, [-0.01, -0.02, -0.03, -0.02, -0.01, 0.0])
     L = r.layout
     centres = np.concatenate([L.centre_nodes(), L.hard_points()])
