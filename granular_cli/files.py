@@ -80,9 +80,22 @@ def ensure_dir(path: Path) -> Path:
 def new_file_mode(base: int = 0o666) -> int:
     """The mode ``open()`` or ``mkdir`` would give a new file (``base`` 0o666) or folder (0o777):
     ``base`` less the process's umask.  (mkstemp and mkdtemp make theirs 0600 and 0700.)"""
+    return base & ~_umask()
+
+
+def _umask() -> int:
+    """The process's umask, read where the kernel shows it (Linux: /proc/self/status) so that no
+    other thread ever runs under a cleared one; elsewhere set and restored at once."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
     mask = os.umask(0)
     os.umask(mask)
-    return base & ~mask
+    return mask
 
 
 def _mode_for(path: Path) -> int:
