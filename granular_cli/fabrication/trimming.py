@@ -57,9 +57,12 @@ def segment_area(radius, height):
 
 
 def _column_primitive(x, r):
-    """∫₀ˣ √(r² − t²) dt for |x| ≤ r."""
+    """∫₀ˣ √(r² − t²) dt for |x| ≤ r.  Written with s = √((r − x)(r + x)) and atan2(x, s), not
+    r² − x² and arcsin(x/r): near x = ±r both of those lose most of their digits (a disc 1e-15 mm
+    inside a wall came out 1.3e-9 short of πr², a hypothesis example), these keep them."""
     x = np.clip(x, -r, r)
-    return 0.5 * (x * np.sqrt(np.maximum(r * r - x * x, 0.0)) + r * r * np.arcsin(x / r))
+    s = np.sqrt(np.maximum((r - x) * (r + x), 0.0))
+    return 0.5 * (x * s + r * r * np.arctan2(x, s))
 
 
 def disc_box_area(centres: np.ndarray, radii: np.ndarray, box) -> np.ndarray:

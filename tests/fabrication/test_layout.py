@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from granular_cli.documents import Specimen
@@ -174,6 +174,7 @@ def test_corner_piece_is_polygon():
 
 @settings(max_examples=200, deadline=None)
 @given(st.floats(-7, 7), st.floats(0.5, 8))
+@example(4.999999999999999, 5.0)      # a disc 1e-15 mm inside the wall: arcsin(x/r) lost 1e-9 of πr² there
 def test_segment_area_closed_form(offset, r):
     """Disc cut by the left wall: exact integral = segment formula = shapely."""
     from shapely.geometry import Point, box
