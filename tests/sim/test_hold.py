@@ -172,3 +172,16 @@ def test_a_path_back_through_the_hold_is_not_held_again():
     off = [np.abs(x[centres] - x0 @ F.T).max() for _, x, F in r.frames[1:]]
     assert off[0] < 1e-12                                   # loading to −0.01: held
     assert min(off[1:]) > 1e-4                              # after it, also back at −0.01 and 0: free
+
+
+@pytest.mark.parametrize("args, shown", [(("--hold", "0.5"), "hold_strain = 0.5"), (("--hold", "-0.01"), "hold_strain = -0.01"),
+                                         (("--rings", "100"), "rings = 100")])
+def test_bench_fixture_refuses_a_bad_option_in_one_line(tmp_path, args, shown):
+    """benchmarks/bench_fixture.py: an option the scene refuses is one line on stderr, exit 2, before any run."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_fixture.py"
+    r = subprocess.run([sys.executable, str(script), *args], capture_output=True, text=True, cwd=tmp_path, timeout=300)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and shown in r.stderr and r.stdout == "", r.stderr
