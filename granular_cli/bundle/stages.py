@@ -20,6 +20,7 @@ def stage_specimen(ctx):
     else:
         spec = make_specimen(d, o.cells or (5, 3))
     ctx.objects["specimen"] = spec
+    _check_decks(d, spec, o.mesh_mm)
     ctx.write_text("specimen.json", spec.to_json() + "\n")
     ctx.write_bytes("preview/specimen.svg", to_svg(spec))
     ctx.write_bytes("preview/specimen.png", to_png(spec))
@@ -75,6 +76,17 @@ def stage_fixture(ctx):
 
     ctx.write_text("fixture.dxf", dxf_text(ctx.objects["specimen"]))
     return [("fixture.dxf", "DXF fixture: cavity, plate, bolt holes, particle outlines by layer, title block")]
+
+
+def _check_decks(design, spec, mesh_mm: float) -> None:
+    """The decks' own checks of ``--mesh`` (a size the particles hold, an element count within
+    the budget), as soon as the specimen exists: a mesh size the decks would refuse is refused
+    before the print sets, the fixture drawing and the rest are built for nothing."""
+    from ..decks.full_specimen import check_specimen_deck
+    from ..decks.unit_cell import check_cell_budget
+
+    check_cell_budget(design, (1, 1), mesh_mm)
+    check_specimen_deck(spec, mesh_mm)
 
 
 def stage_decks(ctx):

@@ -43,6 +43,7 @@ def make(
 
     for name, v in (("χ", chi), ("R", radius), ("T", thickness), ("ε", strain), ("--mesh", mesh)):
         check_finite(name, v)
+    check_finite("--mesh", mesh, positive=True, valid="a mesh size in mm, e.g. 1.0 (paper: 0.3)")
     if (width is None) != (height is None):
         raise InputError("--width and --height go together (or use --cells NxM)")
     if cells and width is not None:

@@ -146,14 +146,9 @@ def scene(
 def _check_scene_size(design, m1: int, m2: int) -> None:
     """A unit cell of --cells M1xM2 holds M1·M2 times the primitive cell's discs: no more than a
     specimen may (``fabrication.MAX_PARTICLES``), checked before the scene is built."""
-    from ..errors import InputError
-    from ..fabrication.layout import MAX_PARTICLES
+    from ..fabrication.layout import check_unit_cell_size
 
-    n = m1 * m2 * len(design.initial_cell.discs)
-    if n > MAX_PARTICLES:
-        raise InputError(f"--cells = {m1}x{m2} would put {n:,} discs in the scene, above the limit of "
-                         f"{MAX_PARTICLES:,}; valid: fewer cells, M1·M2 ≤ "
-                         f"{MAX_PARTICLES // len(design.initial_cell.discs):,} for this design")
+    check_unit_cell_size(m1, m2, len(design.initial_cell.discs))
 
 
 def _imperfections(doc, radius_scatter: float, position_scatter: float, seed: int):

@@ -78,7 +78,9 @@ def specimen_about(specimen, mesh_mm: float) -> list[str]:
     ]
 
 
-def _check(specimen, mesh_mm: float, max_dt: float) -> None:
+def check_specimen_deck(specimen, mesh_mm: float, max_dt: float = 1.0) -> None:
+    """What the specimen deck refuses (not a specimen, a mesh size outside (0, R], an increment
+    outside (0, 1], an element count above the budget): ``InputError``, before any meshing."""
     if getattr(specimen, "kind", None) != "specimen":
         raise InputError(f"the full-size model needs a specimen document (from 'granular specimen'), "
                          f"not a {getattr(specimen, 'kind', type(specimen).__name__)}")
@@ -113,7 +115,7 @@ def full_specimen_deck(specimen, *, mesh_mm: float = DEFAULT_FULL_MESH_MM, diale
     ``contact=False`` drops every contact pair (only for tests that must see it fail).
     """
     dialect = check_dialect(dialect)
-    _check(specimen, mesh_mm, max_dt)
+    check_specimen_deck(specimen, mesh_mm, max_dt)
     layout = specimen_layout(specimen, strain=strain, margin=margin, arc_deg=arc_deg)
     eps, W, H, T = layout.strain, layout.width, layout.height, float(specimen.thickness_mm)
     from ..materials import check_soft_hard, friction

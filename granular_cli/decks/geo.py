@@ -51,11 +51,11 @@ def specimen_geo(specimen, *, mesh_mm: float = 1.0, strain: float | None = None,
     import math
 
     from .fixture import wall_box
-    from .full_specimen import _check, specimen_about
+    from .full_specimen import check_specimen_deck, specimen_about
     from .part_mesh import arc_split_angles, curve_edges, part_size
     from .specimen_layout import specimen_layout
 
-    _check(specimen, mesh_mm, 0.02)
+    check_specimen_deck(specimen, mesh_mm, 0.02)
     layout = specimen_layout(specimen, strain=strain, margin=margin)
     surfaces, groups = [], {}
     next_point, next_curve = [1], [1]

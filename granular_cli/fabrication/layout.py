@@ -24,7 +24,7 @@ from ..tolerances import SNUG_SIZE_MM
 from .frame import LoadingFrame, loading_frame
 from .trimming import SHAPES, classify, piece_outline
 
-__all__ = ["DEFAULT_MIN_PIECE_MM", "MAX_PARTICLES", "snug_size", "cells_for_size", "make_specimen",
+__all__ = ["DEFAULT_MIN_PIECE_MM", "MAX_PARTICLES", "check_unit_cell_size", "snug_size", "cells_for_size", "make_specimen",
            "bill_of_materials"]
 
 #: Default smallest height of a trimmed soft piece (mm).  A 6.5 mm tall cylinder
@@ -75,6 +75,18 @@ def cells_for_size(frame: LoadingFrame, width_mm: float, height_mm: float) -> tu
         raise InputError(f"fixture {name} = {value:g} mm does not fit the lattice snugly (within "
                          f"{SNUG_SIZE_MM} mm); nearest snug {name}s: {sizes}")
     return out[0], out[1]
+
+
+def check_unit_cell_size(m1: int, m2: int, per_cell: int, name: str = "--cells") -> int:
+    """The discs of a periodic unit cell of ``m1`` × ``m2`` primitive cells holding ``per_cell``
+    each — no more than a specimen may hold (``MAX_PARTICLES``), checked before anything is
+    built: ``InputError`` naming the option, the count and the largest valid M1·M2."""
+    n = m1 * m2 * per_cell
+    if n > MAX_PARTICLES:
+        raise InputError(f"{name} = {m1}x{m2} would put {n:,} discs in the scene, above the limit of "
+                         f"{MAX_PARTICLES:,}; valid: fewer cells, M1·M2 ≤ {MAX_PARTICLES // per_cell:,} "
+                         "for this design")
+    return n
 
 
 def _check_particle_budget(frame: LoadingFrame, nx: int, ny: int) -> int:

@@ -16,6 +16,8 @@ MISTAKES = [
     (("--soft", "Rubber"), "Rubber"),                        # a material not in the database
     (("--radius", "-6"), "-6"),                              # a negative size
     (("--strain", "0.2"), "compressive"),                    # tension instead of compression
+    (("--mesh", "-1"), "--mesh = -1"),                       # a negative mesh size
+    (("--mesh", "0.001"), "limit of 500,000"),               # a mesh no deck could hold
 ]
 
 
