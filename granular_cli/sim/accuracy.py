@@ -22,10 +22,11 @@ __all__ = ["FIXTURE_LEVELS", "LEVELS", "Level", "difference_shares", "fixture_le
 #: (mesh rings per soft disc, strain increment), coarse to fine
 LEVELS: tuple[tuple[int, float], ...] = ((4, 0.02), (6, 0.02), (8, 0.02), (8, 0.01), (12, 0.01), (16, 0.005))
 
-#: levels of the full specimen in its fixture, coarse to fine: mesh rings per soft piece at the
-#: fixture's default increment (``FIXTURE_D_STRAIN``), or (rings, friction passes, Δε) — the last
-#: the fine level (``FIXTURE_FINE``: 6 rings at Δε = 0.005); times and errors in docs/sim.md
-FIXTURE_LEVELS: tuple = (3, 4, 6, (FIXTURE_FINE_RINGS, 0, FIXTURE_FINE_D_STRAIN))
+#: levels of the full specimen in its fixture, coarse to fine, as (mesh rings per soft piece,
+#: friction passes, Δε or None for the fixture's default ``FIXTURE_D_STRAIN``): 3 and 4 rings (the
+#: defaults) at 0.02, 5 rings at 0.01 (the nearest to both goals) and the fine level (``--fine``:
+#: 6 rings at 0.005); times and errors in docs/sim.md ("Which level to pick")
+FIXTURE_LEVELS: tuple = ((3, 0, None), (4, 0, None), (5, 0, 0.01), (FIXTURE_FINE_RINGS, 0, FIXTURE_FINE_D_STRAIN))
 
 
 def fixture_level(level) -> tuple[int, int, float | None]:
@@ -34,7 +35,7 @@ def fixture_level(level) -> tuple[int, int, float | None]:
     if isinstance(level, int):
         return level, 0, None
     rings, passes, *d = level
-    return int(rings), int(passes), (float(d[0]) if d else None)
+    return int(rings), int(passes), (float(d[0]) if d and d[0] is not None else None)
 
 
 def fixture_level_text(level) -> str:
