@@ -20,12 +20,16 @@ from .layout import Layout
 __all__ = ["SoftElasticity", "elastic_pieces"]
 
 
+_NO_SINK = (np.zeros(0, dtype=np.int64), np.zeros(0))     # element_loop's (slots, out): return the blocks
+
+
 class SoftElasticity:
     """Energy piece of the meshed bodies ``bodies`` of ``layout`` (default: every one) in
     ``material``: the soft discs (effect ``soft-hyperelastic``), or with ``name =
     "deformable-hard"`` the meshed hard discs in theirs."""
 
     fixed_pattern = True        # the same Hessian index arrays every evaluation (System caches their pattern)
+    accumulates = True          # evaluate(..., out=(data, slots)) adds its blocks into the Hessian's values
 
     def __init__(self, layout: Layout, material: MooneyRivlinPS, bodies=None, name: str = "soft-hyperelastic"):
         self.material, self.name = material, name
@@ -59,8 +63,10 @@ class SoftElasticity:
         """(m, 2, 2) element deformation gradients for positions x (n_points, 2)."""
         return np.matmul(np.swapaxes(x[self.tri], 1, 2), self.dN)     # F_ij = Σ_a x_ai ∂N_a/∂X_j
 
-    def evaluate(self, x: np.ndarray, F_bar: np.ndarray, order: int = 2) -> Evaluation:
-        """The compiled element loop (``kernels.element_loop``)."""
+    def evaluate(self, x: np.ndarray, F_bar: np.ndarray, order: int = 2, out=None) -> Evaluation:
+        """The compiled element loop (``kernels.element_loop``).  ``out`` = (data, slots): the
+        Hessian's CSC values and this piece's slots in them — the blocks are added there
+        (``System``'s assembly) and the Evaluation's hess carries no values (rows, cols, None)."""
         if self._l3 is None or self._l3_lin is None:
             self._l3 = np.ones(len(self.tri)) if self._l3 is None else self._l3
             self._l3_lin = np.zeros((len(self.tri), 4))       # no linearisation yet
@@ -69,10 +75,10 @@ class SoftElasticity:
         U0 = 3.0 * (self.material.C10 + self.material.C01)               # U's monomials at F = I
         energy, grad, K, jmin = element_loop(np.ascontiguousarray(x, dtype=float), self.tri, self.dN, self.area, c, E,
                                              U0, self.material.D1, self._l3, self._l3_lin, order, _L3_TOL, _L3_MAXIT,
-                                             self.n_dof)
+                                             self.n_dof, *(_NO_SINK if out is None else (out[1], out[0])))
         if jmin <= 0.0:
             raise FloatingPointError(f"element inverted: det F = {jmin:.3g} ≤ 0")
-        hess = (self._rows, self._cols, K.reshape(-1)) if order >= 2 else None
+        hess = (self._rows, self._cols, None if out is not None else K.reshape(-1)) if order >= 2 else None
         return Evaluation(energy, grad, hess, np.zeros((2, 2)))
 
     def reference_evaluate(self, x: np.ndarray, F_bar: np.ndarray, order: int = 2) -> Evaluation:

@@ -19,9 +19,13 @@ __all__ = ["element_loop"]
 
 
 @njit(cache=True, fastmath=False)
-def element_loop(x, tri, dN, area, coef, expo, U0, D1, l3, l3_lin, order, l_tol, l_maxit, n_dof):
+def element_loop(x, tri, dN, area, coef, expo, U0, D1, l3, l3_lin, order, l_tol, l_maxit, n_dof, slots, out):
     """Energy, gradient (n_dof,), element stiffness blocks (m, 36) (order 2; else (0, 36))
     and the smallest det F of the plane-stress Mooney–Rivlin triangles.
+
+    ``slots`` (m·36,) and ``out``: with order 2 and slots given, each block entry is added to
+    ``out[slots[36 e + i]]`` (the Hessian's CSC values, ``System``) in the order a scatter of the
+    blocks would add it, and no blocks are returned ((0, 36)); empty slots: the blocks.
 
     x (n_points, 2); tri (m, 3); dN (m, 3, 2); area (m,); coef (k,), expo (k, 3): the
     monomials c a^p j^q l^r of U, U0 their value at F = I (3 (C10 + C01)); D1 (1/MPa); l3 (m,): λ3 of the last evaluation,
@@ -36,7 +40,8 @@ def element_loop(x, tri, dN, area, coef, expo, U0, D1, l3, l3_lin, order, l_tol,
     nk = coef.shape[0]
     k2 = 2.0 / D1
     grad = np.zeros(n_dof)
-    K = np.zeros((m if order >= 2 else 0, 36))
+    fused = order >= 2 and slots.shape[0] > 0
+    K = np.zeros((m if order >= 2 and not fused else 0, 36))
     energy = 0.0
     jmin = np.inf
     F = np.empty(4)
@@ -159,7 +164,10 @@ def element_loop(x, tri, dN, area, coef, expo, U0, D1, l3, l3_lin, order, l_tol,
                         for j in range(2):
                             for l_ in range(2):
                                 v += dN[e, a, j] * A[2 * i + j, 2 * kk + l_] * dN[e, b, l_]
-                        K[e, 6 * row + 2 * b + kk] = area[e] * v
+                        if fused:
+                            out[slots[36 * e + 6 * row + 2 * b + kk]] += area[e] * v
+                        else:
+                            K[e, 6 * row + 2 * b + kk] = area[e] * v
     return energy, grad, K, jmin
 
 
@@ -601,12 +609,11 @@ def turn_sweeps(u, rot, v, scale, eps, n_points, sweeps, tol):
 
 
 @njit(cache=True)
-def csc_scatter(indptr, indices, fixed_slots, fixed_vals, rows, cols, vals):
-    """Values on a CSC pattern with sorted rows: ``fixed_vals`` added at their known slots,
-    the triplets (rows, cols, vals) at theirs (a binary search in each column; duplicates
-    summed).  Returns (data, missing): the indices of the triplets the pattern lacks (data
-    then lacks them too)."""
-    data = np.zeros(indices.shape[0])
+def csc_scatter(indptr, indices, fixed_slots, fixed_vals, rows, cols, vals, data):
+    """Values on a CSC pattern with sorted rows, added into ``data`` (its values so far, e.g.
+    zeros): ``fixed_vals`` at their known slots, the triplets (rows, cols, vals) at theirs (a
+    binary search in each column; duplicates summed).  Returns (data, missing): the indices of
+    the triplets the pattern lacks (data then lacks them too)."""
     for t in range(fixed_slots.shape[0]):
         data[fixed_slots[t]] += fixed_vals[t]
     missing = np.empty(rows.shape[0], dtype=np.int64)

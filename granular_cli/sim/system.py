@@ -91,21 +91,24 @@ class System:
         if np.max(np.abs(x[:n] - self._x_ref[:n])) > 0.5 * min(margins) / np.sqrt(2.0):
             self.refresh(x)
 
-    def evaluate(self, x: np.ndarray, order: int = 2):
-        """Per-piece Evaluations at positions x (n_points, 2)."""
+    def evaluate(self, x: np.ndarray, order: int = 2, sink: dict | None = None):
+        """Per-piece Evaluations at positions x (n_points, 2); ``sink`` {piece index: (data,
+        slots)}: those pieces add their Hessian blocks into data (``_sink``)."""
         if self.auto_refresh:
             self._keep_lists_valid(x)
         out = []
-        for p in self.pieces:
+        for i, p in enumerate(self.pieces):
             t0 = time.perf_counter()
-            out.append(p.evaluate(x, self.F_bar, order))
+            out.append(p.evaluate(x, self.F_bar, order) if sink is None or i not in sink
+                       else p.evaluate(x, self.F_bar, order, out=sink[i]))
             self.timings[p.name] += time.perf_counter() - t0
         return out
 
     def energy(self, xflat: np.ndarray, order: int = 2):
         """(energy, gradient (n_dof,), Hessian csc (n_dof, n_dof) or None); pinned dofs have
         zero gradient and a unit diagonal."""
-        evs = self.evaluate(xflat.reshape(-1, 2), order)
+        sink, pat, data = self._sink() if order >= 2 else (None, None, None)
+        evs = self.evaluate(xflat.reshape(-1, 2), order, sink)
         E = sum(e.energy for e in evs)
         g = np.sum([e.grad for e in evs], axis=0)
         g[self.pinned] = 0.0
@@ -113,18 +116,40 @@ class System:
         if order >= 2:
             t0 = time.perf_counter()
             H = self._assemble([(getattr(p, "fixed_pattern", False), e.hess)
-                                for p, e in zip(self.pieces, evs) if e.hess is not None])
+                                for p, e in zip(self.pieces, evs) if e.hess is not None], pat, data)
             self.timings["solver"] += time.perf_counter() - t0
         return E, g, H
 
-    def _assemble(self, trip) -> sp.csc_matrix:
+    def _sink(self):
+        """({piece index: (data, slots)}, the pattern, data) for the pieces that add their fixed
+        Hessian blocks straight into the CSC values (``accumulates``: the elements) — the same
+        sums in the same order as a scatter of their blocks, without the blocks — or (None,
+        None, None) before the fixed pattern exists or when a fixed piece cannot (then
+        ``_assemble`` scatters the blocks)."""
+        base = self._base
+        fixed = [i for i, p in enumerate(self.pieces) if getattr(p, "fixed_pattern", False)]
+        if (base is None or len(fixed) != len(base.key)
+                or not all(getattr(self.pieces[i], "accumulates", False) for i in fixed)
+                or any(getattr(self.pieces[i], "_rows", None) is not k for i, k in zip(fixed, base.key))):
+            return None, None, None
+        pat = self._pattern if self._pattern is not None else base
+        data = np.zeros(len(pat.indices))
+        sink, off = {}, 0
+        for i, n in zip(fixed, base.counts):
+            sink[i] = (data, pat.fixed_slots[off:off + n])
+            off += n
+        return sink, pat, data
+
+    def _assemble(self, trip, pat_in=None, data_in=None) -> sp.csc_matrix:
         """(fixed, triplets) of every piece -> CSC with sorted rows, the whole diagonal present
         and the pinned rows and columns unit.  The values go straight onto the increment's
         pattern (``_HessianPattern``): the fixed triplets (the elements, whose connectivity
         never changes) at slots found once, the rest (contacts) by a search in their column;
         a contact outside it grows the pattern (kept until the next increment, ``anchor``), so
         Newton's factor (``minimiser.Factor``) meets the same pattern again and refactors it
-        numerically.  Entries of contacts that have opened stay as explicit zeros."""
+        numerically.  Entries of contacts that have opened stay as explicit zeros.  ``pat_in``,
+        ``data_in``: the pattern and values the fixed pieces have already added their blocks to
+        (``_sink``; their triplets then carry no values)."""
         n = self.layout.n_dof
         fixed = [t for f, t in trip if f]             # the elements (soft and, meshed, hard): one cached pattern
         dynamic = [t for f, t in trip if not f]
@@ -132,18 +157,23 @@ class System:
         base = self._base
         if base is None or len(base.key) != len(key) or any(a is not b for a, b in zip(base.key, key)):
             rows, cols = (_stack([t[k] for t in fixed], np.int64) for k in (0, 1))
-            base = self._base = _HessianPattern.of_triplets(key, rows, cols, n)
+            assert data_in is None, "fixed values were added on a pattern of other pieces"
+            base = self._base = _HessianPattern.of_triplets(key, rows, cols, n, tuple(len(t[0]) for t in fixed))
             self._pattern = None
         pat = self._pattern if self._pattern is not None else base
-        fv = _stack([t[2] for t in fixed], float)
         dr, dc, dv = (_stack([t[k] for t in dynamic], dtype) for k, dtype in ((0, np.int64), (1, np.int64), (2, float)))
-        data, missing = csc_scatter(pat.indptr, pat.indices, pat.fixed_slots, fv, dr, dc, dv)
+        if data_in is None:
+            fv, slots, data = _stack([t[2] for t in fixed], float), pat.fixed_slots, np.zeros(len(pat.indices))
+        else:
+            assert pat_in is pat, "the fixed values were added on another pattern"
+            fv, slots, data = np.zeros(0), pat.fixed_slots[:0], data_in
+        data, missing = csc_scatter(pat.indptr, pat.indices, slots, fv, dr, dc, dv, data)
         if len(missing):                              # a new contact: grow the pattern, move the values onto it
             pat, where = pat.grown(dr[missing], dc[missing], n)
             moved = np.zeros(len(pat.indices))
             moved[where] = data
             data, still = csc_scatter(pat.indptr, pat.indices, where[:0], data[:0],
-                                      dr[missing], dc[missing], dv[missing])
+                                      dr[missing], dc[missing], dv[missing], np.zeros(len(pat.indices)))
             assert not len(still)
             data += moved
         self._pattern = pat
@@ -186,18 +216,19 @@ class _HessianPattern:
     indptr: np.ndarray
     indices: np.ndarray
     fixed_slots: np.ndarray
+    counts: tuple = ()                 # the fixed triplets of each piece, in key order
     _pins: dict = field(default_factory=dict, compare=False)
 
     @classmethod
-    def of_triplets(cls, key, rows, cols, n):
+    def of_triplets(cls, key, rows, cols, n, counts=()):
         _, indices, indptr = csc_from_triplets(rows, cols, np.zeros(len(rows)), n)
-        return cls(key, indptr, indices, csc_slots(indptr, indices, rows, cols))
+        return cls(key, indptr, indices, csc_slots(indptr, indices, rows, cols), counts)
 
     def grown(self, rows, cols, n) -> tuple["_HessianPattern", np.ndarray]:
         """This pattern with the entries (rows, cols) added, and where its entries went."""
         _, bi, bp = csc_from_triplets(rows, cols, np.zeros(len(rows)), n)
         indptr, indices, where = csc_union_map(self.indptr, self.indices, bp, bi, n)
-        return _HessianPattern(self.key, indptr, indices, where[self.fixed_slots]), where
+        return _HessianPattern(self.key, indptr, indices, where[self.fixed_slots], self.counts), where
 
     def pinned(self, pinned: np.ndarray, n: int):
         """(off-diagonal, diagonal) slots in the rows and columns of the dofs ``pinned``."""

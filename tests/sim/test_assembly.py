@@ -1,0 +1,74 @@
+"""The Hessian's assembly: the elements add their blocks straight into the CSC values
+(``System._sink``, ``SoftElasticity.accumulates``) — the same matrix, to the last bit, as a
+scatter of their blocks, before and after a contact grows the pattern, with one fixed piece
+(rigid hard discs) or two (meshed hard discs)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from granular_cli.documents import SceneResolution
+from granular_cli.fabrication import make_specimen
+from granular_cli.geometry.design import make_design
+from granular_cli.materials import shipped_material
+from granular_cli.sim import scene_from_design, scene_from_specimen
+from granular_cli.sim.simulate import build_system
+
+DM60, VERO = shipped_material("DM60"), shipped_material("VeroWhite")
+
+
+def _scenes():
+    spec = make_specimen(make_design(), (2, 2))
+    return {
+        "fixture, rigid hard discs": scene_from_specimen(spec, DM60, VERO, strain=-0.1, mu=0.1, mu_wall=0.1,
+                                                         resolution=SceneResolution(rings=3)),
+        "unit cell, meshed hard discs": scene_from_design(make_design(), DM60, VERO, strain=-0.1, mu=0.1,
+                                                          resolution=SceneResolution(rings=4),
+                                                          hard_particles="deformable"),
+    }
+
+
+def _hessians(scene, fused: bool):
+    """The Hessians of three states — the start, then squeezed so that contacts outside the
+    first pattern press (the pattern grows), then squeezed more — with the elements' blocks
+    added in place (fused) or scattered from their triplets."""
+    system, x = build_system(scene)
+    if not fused:
+        system._sink = lambda: (None, None, None)
+    n = system.layout.n_geometric
+    out = []
+    for eps in (0.0, -0.06, -0.15):
+        F = np.array([[1.0, 0.0], [0.0, 1.0 + eps]])
+        system.F_bar = F
+        xs = x.copy()
+        xs[:n] = x[:n] @ F.T
+        system.refresh(xs)
+        for _ in range(2):                  # the second evaluation of a state meets the grown pattern
+            E, g, H = system.energy(xs.ravel(), 2)
+            out.append((E, g, H))
+    return out, system
+
+
+@pytest.mark.parametrize("name", list(_scenes()))
+def test_fused_assembly_is_the_scattered_one_to_the_last_bit(name):
+    scene = _scenes()[name]
+    fused, system = _hessians(scene, fused=True)
+    scattered, _ = _hessians(scene, fused=False)
+    assert system._base is not None and len(system._base.key) == (2 if "meshed" in name else 1)
+    grew = False
+    for (E1, g1, H1), (E2, g2, H2) in zip(fused, scattered):
+        assert E1 == E2 and np.array_equal(g1, g2)
+        assert np.array_equal(H1.indptr, H2.indptr) and np.array_equal(H1.indices, H2.indices)
+        assert np.array_equal(H1.data, H2.data)           # bit for bit: the same sums in the same order
+        grew |= H1.nnz > fused[0][2].nnz
+    assert grew, "no contact outside the first pattern: the growth path was not exercised"
+
+
+def test_the_fused_path_is_taken_once_the_pattern_exists():
+    system, x = build_system(_scenes()["fixture, rigid hard discs"])
+    assert system._sink() == (None, None, None)          # no fixed pattern yet: the blocks are scattered
+    system.energy(x.ravel(), 2)
+    sink, pat, data = system._sink()
+    assert list(sink) == [0] and pat is system._base and data.shape == pat.indices.shape
+    assert sink[0][1].shape == (system.pieces[0].tri.shape[0] * 36,)
