@@ -67,7 +67,8 @@ def stage_print(ctx):
         f"Coulomb friction μ = {ctx.objects.get('mu', 0.1):g} particle–particle and particle–fixture",
         "- place halves against the top and bottom walls and circular segments against the side walls, flat "
         "face on the wall; the positioning jig layers of `fixture.dxf` show every outline and id",
-        "- particles touch each other and the walls but are uncompressed; load at 0.02 mm/s to ε = −0.20 (paper §2)"]}
+        "- particles touch each other and the walls but are uncompressed; load at 0.02 mm/s (paper §2) to "
+        f"ε = {ctx.objects['design'].strain:.2f} (this package's target strain; the paper's: −0.20)"]}
     return out
 
 
@@ -128,7 +129,7 @@ def stage_simulation(ctx):
     from ..sim import scene_from_design, simulate
 
     d = ctx.objects["design"]
-    scene = scene_from_design(d, ctx.objects["soft"], ctx.objects["hard"], cells=(1, 1), strain=-0.3)
+    scene = scene_from_design(d, ctx.objects["soft"], ctx.objects["hard"], cells=(1, 1), strain=d.strain)
     r = simulate(scene)
     res = r.to_dict()
     ctx.write_text("simulation/result.json", json.dumps(res, indent=2) + "\n")
@@ -163,9 +164,11 @@ def stage_simulation(ctx):
             f"({int(np.sum(~r.converged))} not converged)",
             f"- σ_eng at ε = {r.strain[k]:.2f}: {r.stress_MPa[k]:.4f} MPa; first hard–hard contact at ε = "
             + (f"{touch:.3f}" if touch is not None else "none"),
-            f"- predicted pattern: {'hard particles paired in dimers (transformed)' if r.transformed else 'not transformed'}"
-            f" (order parameter {r.order_parameter[k]:.2f})",
-            "- accuracy (measured on the paper's design, docs/sim.md): σ_eng within 7.6 % RMS of a CalculiX unit cell "
+            f"- predicted pattern at ε = {r.strain[k]:.2f}: "
+            + (f"transformed into {d.final}" if r.transformed else f"not transformed into {d.final}")
+            + (f" (pattern match s = {r.pattern_match[k]:.2f}; " if r.pattern_match is not None else " (")
+            + f"dimer fraction {r.order_parameter[k]:.2f})",
+            "- accuracy (measured on the paper's design, docs/sim.md): σ_eng within 7.8 % RMS of a CalculiX unit cell "
             "(0.6 mm mesh, frictionless) over ε ∈ [0, −0.2], the stiffness jump at the same strain (−0.16); "
             "the simulator is frictionless (the paper's FE used μ = 0.1); for other designs run "
             "`granular bench accuracy design.json`",

@@ -98,9 +98,25 @@ def test_decks_parse(paper_package):
 def test_simulation_in_package(paper_package):
     out, summary, _ = paper_package
     res = json.loads((out / "simulation" / "result.json").read_text())
-    assert res["transformed"] is True and min(res["strain"]) == pytest.approx(-0.3)
+    assert res["transformed"] is True and min(res["strain"]) == pytest.approx(-0.2)   # the design's target
     assert all(s <= 0 for s in res["stress_MPa"])
     assert (out / "simulation" / "pattern_final.png").stat().st_size > 1000
+    report = (out / "report.md").read_text()
+    assert "transformed into P7'" in report and "to ε = -0.20 (this package's target strain" in report
+
+
+def test_the_simulation_and_the_report_follow_the_strain(tmp_path):
+    """``--strain`` sets the built-in simulation's last strain and the report's loading note, as
+    it sets the design's and the decks'; the report names the target pattern it checked for."""
+    out = tmp_path / "p3"
+    r = run_cli("make", "P8p-P3p", "--chi", "0.5", "--strain", "-0.1", "-o", out, "--json",
+                env={"GRANULAR_DB": str(tmp_path / "db.sqlite")})
+    assert r.returncode == 0, r.stderr
+    res = json.loads((out / "simulation" / "result.json").read_text())
+    assert min(res["strain"]) == pytest.approx(-0.1)
+    report = (out / "report.md").read_text()
+    assert "to ε = -0.10 (this package's target strain" in report
+    assert "into P3'" in report and "dimers" not in report
 
 
 def test_other_pair_and_chi(tmp_path):
