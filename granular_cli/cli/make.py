@@ -60,7 +60,8 @@ def make(
     from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
     with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
-                  console=err_console(), transient=False) as progress:
+                  console=err_console(), transient=False,
+                  disable=not err_console().is_terminal) as progress:   # piped: only an error, in one line
         task = {"id": None}
 
         def on_stage(name, label):

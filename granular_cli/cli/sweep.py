@@ -84,7 +84,8 @@ def _run(cases, output: Path, workers: int, scheduler, db, client, json_out: boo
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     with Progress(TextColumn("sweep"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                  TextColumn("{task.fields[last]}"), console=err_console()) as prog:
+                  TextColumn("{task.fields[last]}"), console=err_console(),
+                  disable=not err_console().is_terminal) as prog:
         task = prog.add_task("sweep", total=len(cases), last="")
 
         def on_done(row, done, todo):

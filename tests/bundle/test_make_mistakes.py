@@ -25,10 +25,9 @@ MISTAKES = [
 def test_mistake_is_one_clear_line(tmp_path, args, needle):
     out = tmp_path / "out"
     r = run_cli("make", *args, "--no-sim", "-o", out, env={"GRANULAR_DB": str(tmp_path / "db.sqlite")})
-    lines = [l for l in r.stderr.splitlines() if l.strip() and not l.lstrip().startswith(("⠋", "⠙"))]
-    errors = [l for l in lines if l.startswith("error:")]
+    lines = r.stderr.strip().splitlines()         # piped: no progress display, the error alone
     assert r.returncode == 2, (r.returncode, r.stderr)
-    assert len(errors) == 1 and needle.lower() in errors[0].lower(), r.stderr
+    assert len(lines) == 1 and lines[0].startswith("error:") and needle.lower() in lines[0].lower(), r.stderr
     assert "Traceback" not in r.stderr
     assert not out.exists() and not [p for p in tmp_path.iterdir() if p.name.startswith(".out")]
 
