@@ -23,10 +23,13 @@ def pairs(
 
     Example:  granular pairs --group 1:2 --chi 0.4
     """
+    from ..errors import InputError
     from ..geometry.pairs import pairs_in_group
 
     if chi is not None:
         check_finite("χ", chi, positive=True, valid="0 < χ ≤ 1")
+        if not chi <= 1:
+            raise InputError(f"χ = {chi:g} is outside (0, 1]: χ = r/R with r < R")
     found = [p for p in pairs_in_group(group) if chi is None or p.feasible(chi)]
     rows = [p.to_dict() for p in found]
     if json_out:

@@ -75,8 +75,8 @@ def make_design(pair: str = PAPER["pair"], chi: float = PAPER["chi"], *,
     warnings = []
     if r.theta_deg is None:
         raise DesignError(f"χ = {chi:g}: {p.name} has Ū = identity (the two lattices coincide); "
-                          "θ is undefined — choose χ inside the density window "
-                          f"{', '.join(f'{a:.4g}–{b:.4g}' for a, b in p.density_window)}")
+                          "θ is undefined — choose χ strictly inside the density window "
+                          f"{', '.join(f'({a:.4g}, {b:.4g})' for a, b in p.density_window)}")
     if r.ill_conditioned:
         warnings.append(f"θ is ill-conditioned at χ = {chi:g} (stretches {r.stretches[0]:.6f}, "
                         f"{r.stretches[1]:.6f} nearly equal)")

@@ -53,7 +53,10 @@ class Pair:
         return None if ref is None else ref["chi"]
 
     def feasible(self, chi: float) -> bool:
-        return any(lo <= chi <= hi for lo, hi in self.density_window)
+        """Compaction raises the density at χ: inside a window and ψ_final > ψ_initial there —
+        not at a window's end where the two families meet (ψ equal, Ū = identity)."""
+        return (any(lo <= chi <= hi for lo, hi in self.density_window)
+                and self.final.density(chi) > self.initial.density(chi))
 
     def to_dict(self) -> dict:
         return {

@@ -1,5 +1,7 @@
 """Transformation pairs and their density-feasible windows (paper §4.1)."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -63,3 +65,24 @@ def test_goncu_square_to_p1_is_a_pair_of_group_1_1():
     assert abs(np.linalg.det(r.supercell)) == pytest.approx(2.0) and r.theta_deg is not None
     # det F̄ is the area ratio of the final cell to the two-cell initial supercell
     assert r.det_F == pytest.approx(FAMILIES["P1'"].cell(0.6).area / (2 * FAMILIES["P4'"].cell(0.6).area), rel=1e-12)
+
+
+@pytest.mark.parametrize("pair", ["P8'->P7'", "P8'->P3'", "P7'->P3'", "P3'->P7'"])
+def test_no_pair_is_feasible_where_its_families_meet(pair):
+    """At a window's end the two densities are equal (a root, or χ = 1 where every family is the
+    hexagonal packing of equal discs): compaction gains nothing there and Ū is the identity."""
+    p = get_pair(pair)
+    for lo, hi in p.density_window:
+        for end in (lo, hi):
+            gain = p.final.density(end) - p.initial.density(end)
+            assert p.feasible(end) == (gain > 0)
+    assert not p.feasible(1.0)
+
+
+def test_pairs_command_at_the_ends_of_chi():
+    from tests.conftest import run_cli
+
+    r = run_cli("pairs", "--chi", "1.0", "--json")
+    assert r.returncode == 0 and json.loads(r.stdout) == []
+    r = run_cli("pairs", "--chi", "5")
+    assert r.returncode == 2 and r.stderr.strip().splitlines() == ["error: χ = 5 is outside (0, 1]: χ = r/R with r < R"]
