@@ -45,3 +45,68 @@ def test_make_refuses_a_too_fine_mesh_before_the_print_sets(tmp_path):
                       tmp_path / "out", on_stage=lambda name, label: started.append(name))
     assert started == ["design", "plots", "specimen"]
     assert not (tmp_path / "out").exists()
+
+
+# --- a usability review's findings (fifteenth session) ------------------------------------------
+
+@pytest.fixture(scope="module")
+def docs15(tmp_path_factory):
+    d = tmp_path_factory.mktemp("docs15")
+    env = {"GRANULAR_DB": str(d / "db.sqlite")}
+    for args in (("design", "-o", "design.json"), ("specimen", "design.json", "--cells", "2x2", "-o", "specimen.json")):
+        r = run_cli(*args, cwd=d, env=env)
+        assert r.returncode == 0, r.stderr
+    return d
+
+
+def _one_line(r, *needles):
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error:") and "Traceback" not in r.stderr, r.stderr
+    for n in needles:
+        assert n in lines[0], (n, lines[0])
+
+
+@pytest.mark.parametrize("args, what", [
+    (("design", "-o", "des.inp"), "a design document"),
+    (("specimen", "{d}/design.json", "--cells", "2x2", "-o", "sp.stl"), "a specimen document"),
+    (("scene", "{d}/design.json", "-o", "sc.png"), "a scene document"),
+])
+def test_documents_are_written_only_under_a_json_name(tmp_path, docs15, args, what):
+    r = run_cli(*(a.format(d=docs15) for a in args), cwd=tmp_path)
+    _one_line(r, "--output", what, ".json")
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("args, needles", [
+    (("--mu-wall", "0.1"), ("--mu-wall = 0.1", "no walls")),
+    (("--mu", "-0.1"), ("--mu = -0.1", "0 ≤ μ ≤ 1")),
+    (("--mu", "5"), ("--mu = 5", "0 ≤ μ ≤ 1")),
+    (("--friction-passes", "2"), ("--friction-passes = 2", "--mu > 0")),
+])
+def test_scene_options_are_checked_by_their_names(tmp_path, docs15, args, needles):
+    r = run_cli("scene", docs15 / "design.json", *args, "-o", "scene.json", cwd=tmp_path)
+    _one_line(r, *needles)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_scene_prints_its_path_as_strains(tmp_path, docs15):
+    r = run_cli("scene", docs15 / "design.json", "--unload", "-o", "scene.json", cwd=tmp_path)
+    assert r.returncode == 0 and "ε → -0.2 → 0," in r.stdout, r.stdout
+
+
+def test_deck_reports_on_stdout_and_names_the_model_of_a_specimen(tmp_path, docs15):
+    r = run_cli("deck", "abaqus", docs15 / "specimen.json", "-o", "cell.inp", cwd=tmp_path)
+    assert r.returncode == 0 and r.stderr.strip() == "", r.stderr
+    assert r.stdout.startswith("wrote cell.inp") and "--model full" in r.stdout
+
+
+def test_piped_tables_keep_their_names_and_numbers(tmp_path):
+    r = run_cli("materials", "list", env={"GRANULAR_DB": str(tmp_path / "db.sqlite")})
+    assert r.returncode == 0 and "VeroWhite" in r.stdout and "…" not in r.stdout, r.stdout
+
+
+def test_sweep_refuses_an_unphysical_friction(tmp_path):
+    r = run_cli("sweep", "P8p-P7p", "--chi", "0.4", "--mu", "3", "--workers", "0", "-o", tmp_path / "s.csv")
+    _one_line(r, "--mu = 3", "0 ≤ μ ≤ 1")
+    assert not (tmp_path / "s.csv").exists()

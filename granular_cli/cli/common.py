@@ -37,10 +37,16 @@ def print_json(data: Any) -> None:
     sys.stdout.write("\n")
 
 
+#: the width of stdout when it is not a terminal (a pipe, a file): rich's 80 columns would cut the
+#: tables' names and numbers ("VeroWhi…"); a terminal keeps its own width
+PIPED_WIDTH = 200
+
+
 def console():
     from rich.console import Console
 
-    return Console()
+    c = Console()
+    return c if c.is_terminal else Console(width=PIPED_WIDTH)
 
 
 def progress_bar(label: str, detail: bool = False):

@@ -8,7 +8,7 @@ from typing import Optional
 import typer
 
 from ..errors import InputError
-from .common import check_finite, check_suffix, err_console, parse_cells, print_json
+from .common import check_finite, check_suffix, console, err_console, parse_cells, print_json
 
 __all__ = ["register"]
 
@@ -105,7 +105,16 @@ def deck(
     if json_out:
         return print_json(summary)
     details = ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in stats.items())
-    err_console().print(f"wrote {output}" + (f" ({details})" if details else ""))
+    console().print(f"wrote {output}" + (f" ({details})" if details else ""))
+    if m == "unit-cell" and _is_specimen(document):
+        console().print("note: the periodic unit cell of the specimen's design; --model full writes the "
+                        "specimen in its fixture")
+
+
+def _is_specimen(path: Path) -> bool:
+    from ..documents import load_document
+
+    return load_document(path, expect=("design", "specimen")).kind == "specimen"
 
 
 def register(app: typer.Typer) -> None:

@@ -193,6 +193,7 @@ def design(
     for name, v in (("χ", chi), ("R", radius), ("T", thickness), ("ε", strain)):
         check_finite(name, v)
     if output is not None:
+        check_suffix("--output", output, (".json",), "a design document")
         check_writable(output, force=force)
     from ..materials import soft_and_hard
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import typer
 
-from .common import check_finite, console, parse_cells, print_json
+from .common import check_finite, check_suffix, console, parse_cells, print_json
 
 __all__ = ["register", "MAX_RADIUS_SCATTER"]
 
@@ -78,6 +78,7 @@ def scene(
     from ..sim.effects import derive_effects
     from ..sim.scene import check_hard_particles, check_hold
 
+    check_suffix("--output", output, (".json",), "a scene document")
     check_writable(output, force=force)
     check_hard_particles(hard_particles, "--hard-particles")
     m1, m2 = parse_cells(cells)
@@ -91,6 +92,14 @@ def scene(
         step["d_strain"] = d_strain
     if rings is not None and not 2 <= rings <= 40:
         raise InputError(f"--rings = {rings} is outside 2–40")
+    from ..sim.scene import check_friction
+
+    for name, v in (("--mu", mu), ("--mu-wall", mu_wall)):
+        if v is not None:
+            check_friction(v, name)
+    if friction_passes and not (mu or mu_wall):
+        raise InputError(f"--friction-passes = {friction_passes} re-solves the friction, but the scene has none; "
+                         "valid: --mu > 0 (the paper: 0.1), or no --friction-passes")
     if not 0 <= friction_passes <= MAX_FRICTION_PASSES:
         raise InputError(f"--friction-passes = {friction_passes} is outside 0–{MAX_FRICTION_PASSES}")
     if not 0 <= contact_samples <= MAX_CONTACT_SAMPLES:
@@ -104,6 +113,9 @@ def scene(
     if fine and doc.kind != "specimen":
         raise InputError("--fine is the fixture's fine level; valid: a specimen (granular specimen -o specimen.json), "
                          "or --rings / --d-strain for a unit cell")
+    if mu_wall is not None and doc.kind != "specimen":
+        raise InputError(f"--mu-wall = {mu_wall:g} is the particle–wall friction of a fixture; a unit cell has no "
+                         "walls (valid: a specimen, or --mu for the particles' friction)")
     if doc.kind == "specimen":
         if cells != "1x1":
             raise InputError(f"--cells = {cells} applies to unit cells; a specimen scene has the specimen's own "
@@ -123,7 +135,7 @@ def scene(
             return print_json(sc.model_dump(mode="json"))
         held_to = f", held to ε = {-sc.loading.hold_strain:g}" if sc.loading.hold_strain else ""
         console().print(f"scene: fixture {doc.width_mm:.2f} x {doc.height_mm:.2f} mm, {len(sc.discs)} discs + "
-                        f"{len(sc.parts)} trimmed pieces, ε → {sc.loading.path} (plate along y{held_to}), "
+                        f"{len(sc.parts)} trimmed pieces, ε → {_path_text(sc.loading.path)} (plate along y{held_to}), "
                         f"{sc.resolution.rings} rings, Δε {sc.loading.d_strain:g} -> {output}")
         return None
     design = doc
@@ -140,7 +152,12 @@ def scene(
     if json_out:
         return print_json(sc.model_dump(mode="json"))
     console().print(f"scene: {design.pair} χ = {design.chi:g}, {m1}x{m2} cells, {len(sc.discs)} discs, "
-                    f"ε → {sc.loading.path}, θ = {sc.loading.theta_deg:g}° -> {output}")
+                    f"ε → {_path_text(sc.loading.path)}, θ = {sc.loading.theta_deg:g}° -> {output}")
+
+
+def _path_text(path) -> str:
+    """The strain path's waypoints as the user gave them: "-0.2", "-0.3 → 0"."""
+    return " → ".join(f"{e:g}" for e in path)
 
 
 def _check_scene_size(design, m1: int, m2: int) -> None:

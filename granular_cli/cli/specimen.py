@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from .common import check_finite, console, err_console, parse_cells, print_json
+from .common import check_finite, check_suffix, console, err_console, parse_cells, print_json
 
 __all__ = ["register", "specimen_summary"]
 
@@ -53,6 +53,7 @@ def specimen(
     from ..fabrication.layout import make_specimen
     from ..files import check_writable, write_text
 
+    check_suffix("--output", output, (".json",), "a specimen document")
     check_writable(output, force=force)
     if (cells is None) == (width is None and height is None):
         raise InputError("give the fixture either as --cells NxM or as --width W --height H")

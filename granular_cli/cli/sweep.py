@@ -95,7 +95,8 @@ def _run(cases, output: Path, workers: int, scheduler, db, client, json_out: boo
         stats = run_sweep(cases, output, workers=workers, scheduler=scheduler, db=db, on_done=on_done,
                           client=client)
         prog.update(task, completed=len(cases))
-    console().print(f"{stats['ran']} cases run ({stats['failed']} failed), {stats['skipped']} already in {output}")
+    console().print(f"{stats['ran']} case{'' if stats['ran'] == 1 else 's'} run ({stats['failed']} failed), "
+                    f"{stats['skipped']} already in {output}")
 
 
 def register(app: typer.Typer) -> None:

@@ -8,7 +8,7 @@ from typing import get_args
 from ..documents import MAX_HOLD_STRAIN, MIN_STRAIN, Design, DiscDoc, Scene, SceneImperfection, SceneLoading, SceneMaterial, SceneResolution
 from ..errors import InputError
 
-__all__ = ["FINE_D_STRAIN", "UNIT_CELL_D_STRAIN", "check_hold", "default_d_strain", "scene_from_design", "scene_material"]
+__all__ = ["FINE_D_STRAIN", "MAX_FRICTION", "UNIT_CELL_D_STRAIN", "check_friction", "check_hold", "default_d_strain", "scene_from_design", "scene_material"]
 
 
 def scene_material(material) -> SceneMaterial:
@@ -57,8 +57,7 @@ def scene_from_design(design: Design, soft, hard, *, cells: tuple[int, int] = (1
     target = design.strain if strain is None else strain
     if not math.isfinite(target) or not MIN_STRAIN <= target < 0:
         raise InputError(f"strain = {target:g} must be compressive, in [{MIN_STRAIN:g}, 0)")
-    if not math.isfinite(mu) or mu < 0:
-        raise InputError(f"mu = {mu:g} must be a friction coefficient ≥ 0")
+    check_friction(mu, "mu")
     check_hold(hold_strain, target)
     c = design.initial_cell
     discs = []
@@ -80,6 +79,20 @@ def scene_from_design(design: Design, soft, hard, *, cells: tuple[int, int] = (1
         resolution=resolution or SceneResolution(), imperfections=tuple(imperfections), seed=seed,
         hard_particles=check_hard_particles(hard_particles),
     )
+
+
+#: the largest Coulomb friction coefficient a scene takes: printed polymers against each other and
+#: the fixture are well below it (the paper: 0.1 with mineral oil); above it is a typo, not a material
+MAX_FRICTION = 1.0
+
+
+def check_friction(mu: float, name: str = "mu") -> float:
+    """``mu`` if it is a Coulomb friction coefficient in [0, MAX_FRICTION], else ``InputError``
+    naming ``name`` (the option: "--mu", or the builder's argument)."""
+    if not (math.isfinite(mu) and 0 <= mu <= MAX_FRICTION):
+        raise InputError(f"{name} = {mu:g} is not a friction coefficient; valid: 0 ≤ μ ≤ {MAX_FRICTION:g} "
+                         "(the paper: 0.1)")
+    return float(mu)
 
 
 def check_hold(hold_strain: float, target: float, name: str = "hold_strain") -> float:

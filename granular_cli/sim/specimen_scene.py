@@ -14,7 +14,7 @@ import math
 
 from ..documents import DiscDoc, Scene, SceneLoading, ScenePart, SceneResolution, Specimen
 from ..errors import InputError
-from .scene import check_hard_particles, check_hold, scene_material
+from .scene import check_friction, check_hard_particles, check_hold, scene_material
 
 __all__ = ["scene_from_specimen", "FIXTURE_RINGS", "FIXTURE_MAX_ITERATIONS", "FIXTURE_D_STRAIN", "FIXTURE_HOLD_STRAIN",
            "FIXTURE_FINE_RINGS", "FIXTURE_FINE_D_STRAIN"]
@@ -79,8 +79,7 @@ def scene_from_specimen(specimen: Specimen, soft, hard, *, strain: float | None 
     if not math.isfinite(target) or not -0.6 <= target < 0:
         raise InputError(f"strain = {target:g} must be compressive, in [-0.6, 0)")
     for name, value in (("mu", mu), ("mu_wall", mu_wall)):
-        if not math.isfinite(value) or value < 0:
-            raise InputError(f"{name} = {value:g} must be a friction coefficient ≥ 0")
+        check_friction(value, name)
     if hold_strain is None:
         hold_strain = FIXTURE_HOLD_STRAIN if -target > FIXTURE_HOLD_STRAIN else 0.0
     check_hold(hold_strain, target)

@@ -66,8 +66,10 @@ def make_cases(pair: str, chis: list[float], *, strain: float, engine: str,
     for chi in chis:
         p.initial.check_chi(chi)
         p.final.check_chi(chi)
-    if mu is not None and not (np.isfinite(mu) and mu >= 0):
-        raise InputError(f"--mu = {mu:g} must be a friction coefficient ≥ 0")
+    if mu is not None:
+        from ..sim.scene import check_friction
+
+        check_friction(mu, "--mu")
     from ..documents import MIN_STRAIN
 
     if not (np.isfinite(strain) and MIN_STRAIN <= strain < 0):         # else every case would fail on its own

@@ -103,7 +103,7 @@ def test_specimen_scene_is_a_fixture_and_simulates(cli, tmp_path):
     r = cli("scene", sp, "--cells", "2x2", "-o", tmp_path / "bad.json")
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--cells" in r.stderr
     r = cli("scene", sp, "--mu-wall", "-0.2", "-o", tmp_path / "bad-wall.json")
-    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "mu_wall" in r.stderr and "-0.2" in r.stderr
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--mu-wall" in r.stderr and "-0.2" in r.stderr
     assert not (tmp_path / "bad-wall.json").exists()
     m = tmp_path / "mu.json"
     assert cli("scene", sp, "--mu", "0.1", "--mu-wall", "0.2", "-o", m).returncode == 0
