@@ -110,3 +110,27 @@ def test_sweep_refuses_an_unphysical_friction(tmp_path):
     r = run_cli("sweep", "P8p-P7p", "--chi", "0.4", "--mu", "3", "--workers", "0", "-o", tmp_path / "s.csv")
     _one_line(r, "--mu = 3", "0 ≤ μ ≤ 1")
     assert not (tmp_path / "s.csv").exists()
+
+
+@pytest.mark.parametrize("args, needles", [
+    (("export", "dxf", "{d}/specimen.json", "-o", "fixture.dxf"), ("names a .dxf file", "'fixture'")),
+    (("export", "stl", "{d}/specimen.json", "-o", "print", "--chord-error", "100"), ("--chord-error = 100", "0.5")),
+    (("window", "P8p-P7p", "--order-plot", "op.png"), ("--order-plot", "--simulated")),
+    (("window", "P8p-P7p", "--samples", "1"), ("--samples = 1", "at least 3")),
+])
+def test_options_that_would_do_nothing_or_nonsense_are_refused(tmp_path, docs15, args, needles):
+    r = run_cli(*(a.format(d=docs15) for a in args), cwd=tmp_path)
+    _one_line(r, *needles)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_print_set_refuses_a_chord_error_coarser_than_a_cylinder():
+    from granular_cli.fabrication import make_specimen
+    from granular_cli.fabrication.stl import print_set
+    from granular_cli.fabrication.tessellation import MAX_CHORD_ERROR_MM
+    from granular_cli.geometry.design import make_design
+
+    spec = make_specimen(make_design(), (1, 1))
+    assert print_set(spec, MAX_CHORD_ERROR_MM).segments          # the coarsest valid one
+    with pytest.raises(InputError, match=r"outside \(0, 0.5\] mm"):
+        print_set(spec, 2 * MAX_CHORD_ERROR_MM)

@@ -106,11 +106,18 @@ def window(
     """
     import numpy as np
 
+    from ..errors import InputError
     from ..files import check_writable
     from ..geometry.design import theta_of
     from ..geometry.pairs import PAPER_SOURCE, get_pair
 
     p = get_pair(pair)
+    if order_plot is not None and simulated is None:
+        raise InputError(f"--order-plot {str(order_plot)!r} draws the order parameter of a sweep over χ; "
+                         "valid with --simulated RESULTS.csv (from granular sweep)")
+    if samples < 3:
+        raise InputError(f"--samples = {samples}: θ is sampled inside the density window, ends excluded; "
+                         "valid: at least 3 (default 25)")
     for name, f in (("--plot", plot), ("--density-plot", density_plot), ("--order-plot", order_plot)):
         if f is not None:       # all checked before any is drawn: a bad one must not leave the others written
             check_suffix(name, f, PLOT_SUFFIXES, "a plot")
@@ -127,8 +134,6 @@ def window(
         from ..sweep import ResultsFile, simulated_windows
 
         if not simulated.exists():
-            from ..errors import InputError
-
             raise InputError(f"--simulated {str(simulated)!r} does not exist (a CSV written by granular sweep)")
         wins, pts = simulated_windows(ResultsFile(simulated).rows(), p.name)
         out["simulated_window"] = [list(w) for w in wins]
@@ -165,7 +170,8 @@ def window(
         c.print(f"  simulated window: {sw}  ({len(out['simulated_points'])} cases; {out['simulated_criterion']})")
     ths = [t["theta_deg"] for t in thetas if t["theta_deg"] is not None]
     if ths:
-        c.print(f"  θ over the density window: {min(ths):.2f}° … {max(ths):.2f}°")
+        span = f"{min(ths):.2f}°" if max(ths) - min(ths) < 0.005 else f"{min(ths):.2f}° … {max(ths):.2f}°"
+        c.print(f"  θ inside the density window ({len(ths)} χ samples, its ends excluded): {span}")
     for key in ("plot", "density_plot", "order_plot"):
         if key in out:
             c.print(f"  wrote {out[key]}")

@@ -26,12 +26,20 @@ def _load(path: Path):
     return load_document(path, expect=("specimen",))
 
 
+#: file types an export writes inside its folder: an -o named like one of them is a file name
+#: given where a folder is asked for (``-o fixture.dxf`` would make a folder "fixture.dxf")
+_FILE_TYPES = (".dxf", ".stl", ".svg", ".png", ".json")
+
+
 def _refuse_a_file(folder: Path) -> None:
-    """An output folder that exists as a file is refused (one line)."""
+    """An output folder that exists as a file, or is named as one, is refused (one line)."""
     from ..errors import OutputError
 
     if folder.exists() and not folder.is_dir():
         raise OutputError(f"output folder {str(folder)!r} is a file; give a folder")
+    if not folder.exists() and folder.suffix.lower() in _FILE_TYPES:
+        raise OutputError(f"--output {str(folder)!r} names a {folder.suffix} file, but -o is the folder the export "
+                          f"writes its files into; valid: a folder name, e.g. {str(folder.with_suffix(''))!r}")
 
 
 def _check_all(folder: Path, names, force: bool) -> list[Path]:
@@ -133,6 +141,9 @@ def stl(
     from ..errors import InputError
 
     check_finite("--chord-error", chord_error, positive=True, valid="a length in mm, e.g. 0.016")
+    from ..fabrication.tessellation import check_chord_error
+
+    check_chord_error(chord_error, "--chord-error")
     check_finite("--spacing", spacing, valid="a gap in mm ≥ 0")
     if spacing < 0:
         raise InputError(f"--spacing = {spacing:g} mm; valid: a gap between parts on a plate ≥ 0 mm (default 3)")

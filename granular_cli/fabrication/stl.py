@@ -17,7 +17,7 @@ import numpy as np
 from ..documents import Specimen
 from ..errors import InputError
 from .shapes import PartShape, part_polygon, part_shapes
-from .tessellation import DEFAULT_CHORD_ERROR_MM, circle_polygon, segments_for
+from .tessellation import DEFAULT_CHORD_ERROR_MM, check_chord_error, circle_polygon, segments_for
 
 __all__ = [
     "DEFAULT_TRAY_MM", "DEFAULT_SPACING_MM", "DEFAULT_MARGIN_MM", "Plate", "PrintSet",
@@ -305,6 +305,7 @@ def print_set(specimen: Specimen, chord_error_mm: float = DEFAULT_CHORD_ERROR_MM
               tray_mm=DEFAULT_TRAY_MM, spacing_mm: float = DEFAULT_SPACING_MM,
               margin_mm: float = DEFAULT_MARGIN_MM) -> PrintSet:
     """Shapes, template meshes and plate layouts of a specimen (meshes of plates are built on demand)."""
+    check_chord_error(chord_error_mm)
     check_triangle_budget(specimen, chord_error_mm)
     shapes = part_shapes(specimen, chord_error_mm)
     for s in shapes:

@@ -21,6 +21,19 @@ __all__ = ["DEFAULT_CHORD_ERROR_MM", "segments_for", "circle_polygon", "outline_
 DEFAULT_CHORD_ERROR_MM = 0.016
 
 
+#: the coarsest chord error a print set takes, mm: a 2.4 mm hard disc then has 13 facets; coarser
+#: facets are no longer the cylinder the design and the FE decks assume
+MAX_CHORD_ERROR_MM = 0.5
+
+
+def check_chord_error(chord_error_mm: float, name: str = "chord error") -> float:
+    """``chord_error_mm`` if it is in (0, MAX_CHORD_ERROR_MM], else ``InputError``."""
+    if not (math.isfinite(chord_error_mm) and 0 < chord_error_mm <= MAX_CHORD_ERROR_MM):
+        raise InputError(f"{name} = {chord_error_mm:g} mm is outside (0, {MAX_CHORD_ERROR_MM:g}] mm "
+                         f"(default {DEFAULT_CHORD_ERROR_MM:g}, a printer's resolution)")
+    return float(chord_error_mm)
+
+
 def segments_for(radius: float, chord_error_mm: float = DEFAULT_CHORD_ERROR_MM) -> int:
     """Segments per full circle of ``radius`` (mm) so the chord error is ≤ ``chord_error_mm``."""
     if not math.isfinite(chord_error_mm) or chord_error_mm <= 0:
