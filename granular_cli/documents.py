@@ -129,9 +129,20 @@ def load_document(path: Path, expect: tuple[str, ...] | None = None) -> Document
         raw = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise InputError(f"file {str(path)!r} does not exist") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(f"file {str(path)!r} is not a granular JSON document ({exc.__class__.__name__})") from None
+    except IsADirectoryError:
+        raise InputError(f"{str(path)!r} is a folder, not a granular JSON document") from None
+    except UnicodeDecodeError:
+        raise InputError(f"file {str(path)!r} is not text (a binary file, e.g. an STL or an image); "
+                         f"valid: a granular JSON document ({', '.join(expect or _KINDS)})") from None
+    except json.JSONDecodeError as exc:
+        raise InputError(f"file {str(path)!r} is not JSON (line {exc.lineno}: {exc.msg}); valid: a granular "
+                         f"JSON document ({', '.join(expect or _KINDS)})") from None
+    except OSError as exc:
+        raise InputError(f"file {str(path)!r} cannot be read ({exc.strerror or exc.__class__.__name__})") from None
     kind = raw.get("kind") if isinstance(raw, dict) else None
+    if kind is None:
+        raise InputError(f"file {str(path)!r} is JSON but not a granular document (no \"kind\"); valid: a "
+                         f"document written by granular ({', '.join(expect or _KINDS)})")
     if kind not in _KINDS:
         raise InputError(f"file {str(path)!r} has document kind {kind!r}; valid: {', '.join(_KINDS)}")
     if expect and kind not in expect:

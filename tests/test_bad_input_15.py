@@ -134,3 +134,23 @@ def test_print_set_refuses_a_chord_error_coarser_than_a_cylinder():
     assert print_set(spec, MAX_CHORD_ERROR_MM).segments          # the coarsest valid one
     with pytest.raises(InputError, match=r"outside \(0, 0.5\] mm"):
         print_set(spec, 2 * MAX_CHORD_ERROR_MM)
+
+
+@pytest.mark.parametrize("make, needle", [
+    (lambda p: p.write_text('{"files": []}'), 'not a granular document (no "kind")'),
+    (lambda p: p.write_bytes(b"solid\x00\xff\xfe binary STL"), "is not text (a binary file"),
+    (lambda p: p.write_text("{bad"), "is not JSON (line 1"),
+    (lambda p: p.mkdir(), "is a folder, not a granular JSON document"),
+])
+def test_a_wrong_file_is_named_for_what_it_is(tmp_path, make, needle):
+    wrong = tmp_path / "given.json"
+    make(wrong)
+    r = run_cli("specimen", wrong, "--cells", "2x2", "-o", tmp_path / "out.json")
+    _one_line(r, needle)
+    assert not (tmp_path / "out.json").exists()
+
+
+def test_the_bolt_holes_message_names_every_way_out(tmp_path, docs15):
+    r = run_cli("export", "dxf", docs15 / "specimen.json", "-o", "fixture", "--wall", "2", cwd=tmp_path)
+    _one_line(r, "--bolt-diameter", "--wall", "--no-bolts")
+    assert list(tmp_path.iterdir()) == []

@@ -51,8 +51,9 @@ def to_dxf(specimen: Specimen, *, wall_mm: float = DEFAULT_WALL_MM, bolt_holes: 
     if not math.isfinite(wall_mm) or wall_mm <= 0:
         raise InputError(f"wall thickness = {wall_mm:g} mm must be a positive length (default {DEFAULT_WALL_MM:g})")
     if bolt_holes and not (0 < bolt_diameter_mm < wall_mm):
-        raise InputError(f"bolt diameter = {bolt_diameter_mm:g} mm must be positive and below the wall "
-                         f"thickness {wall_mm:g} mm")
+        raise InputError(f"bolt holes of {bolt_diameter_mm:g} mm do not fit a {wall_mm:g} mm wall; valid: a bolt "
+                         f"diameter in (0, {wall_mm:g}) mm (--bolt-diameter), a wall thicker than "
+                         f"{bolt_diameter_mm:g} mm (--wall), or --no-bolts")
     doc = ezdxf.new("R2010", setup=True)
     doc.units = ezdxf.units.MM
     doc.header["$INSUNITS"] = 4

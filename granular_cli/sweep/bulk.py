@@ -74,7 +74,9 @@ def write_decks(cases: list[Case], out: Path, *, dialect: str = "abaqus", mesh_m
     manifest = []
     for name, c, deck in rendered:
         write_text(out / "decks" / f"{name}.inp", deck.text, force=force)
-        manifest.append({"job": name, "deck": f"decks/{name}.inp", **c.to_dict()})
+        # the engine is the solver the deck is written for, not the sweep's --engine (no case runs here)
+        manifest.append({"job": name, "deck": f"decks/{name}.inp", **c.to_dict(),
+                         "engine": "abaqus" if dialect == "abaqus" else "calculix"})
     write_text(out / "cases.txt", "".join(f"{name}\n" for name, _, _ in rendered), force=force)
     write_text(out / "manifest.json", json.dumps({"dialect": dialect, "mesh_mm": mesh_mm, "cases": manifest},
                                                  indent=2) + "\n", force=force)

@@ -18,6 +18,7 @@ def test_decks_manifest_and_array_script(tmp_path, dialect, runner):
     man = json.loads((tmp_path / "b" / "manifest.json").read_text())
     jobs = (tmp_path / "b" / "cases.txt").read_text().split()
     assert [c["job"] for c in man["cases"]] == jobs and len(set(jobs)) == 4
+    assert {c["engine"] for c in man["cases"]} == {dialect}        # the solver the decks are for
     for job in jobs:
         text = (tmp_path / "b" / "decks" / f"{job}.inp").read_text()
         assert "*STEP" in text.upper() and "*EQUATION" in text.upper()
