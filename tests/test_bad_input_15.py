@@ -154,3 +154,14 @@ def test_the_bolt_holes_message_names_every_way_out(tmp_path, docs15):
     r = run_cli("export", "dxf", docs15 / "specimen.json", "-o", "fixture", "--wall", "2", cwd=tmp_path)
     _one_line(r, "--bolt-diameter", "--wall", "--no-bolts")
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("args, needles", [
+    (("verify", "refine", "{d}/design.json", "--sizes", "0.3,1.2"), ("coarse to fine", "1.2,0.3")),
+    (("packings", "--group", "1:6", "--chi", "0.4"), ("group 1:6", "valid groups: 1:1, 1:2")),
+    (("theta", "P8p-P7p", "--chi", "0.4", "-a", "-1"), ("--alternatives = -1",)),
+])
+def test_more_options_named_in_their_refusal(tmp_path, docs15, args, needles):
+    r = run_cli(*(a.format(d=docs15) for a in args), cwd=tmp_path)
+    _one_line(r, *needles)
+    assert list(tmp_path.iterdir()) == []

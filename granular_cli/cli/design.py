@@ -61,6 +61,10 @@ def theta(
     from ..geometry.loading import correspondences
 
     check_finite("χ", chi, positive=True, valid="0 < χ ≤ 1")
+    if alternatives < 0:
+        from ..errors import InputError
+
+        raise InputError(f"--alternatives = {alternatives}: how many other correspondences to list; valid: 0 or more")
     p, ci, cf, r = theta_of(pair, chi)
     out = {"pair": p.name, "chi": chi, **r.to_dict(),
            "branches": {"initial": p.initial.branch(chi).name, "final": p.final.branch(chi).name}}

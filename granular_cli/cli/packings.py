@@ -75,8 +75,14 @@ def packings(
     if not found:
         from ..geometry import FAMILIES
 
-        ranges = "; ".join(f"{f.name} {f.chi_range[0]:.6g}–{f.chi_range[1]:g}" for f in FAMILIES.values())
-        raise PatternError(f"χ = {chi:g}: no constructed family is valid there (valid: {ranges})")
+        mine = [f for f in FAMILIES.values() if group is None or f.ratio == group]
+        if not mine:
+            groups = sorted({f.ratio for f in FAMILIES.values()})
+            raise PatternError(f"group {group}: no perturbed family of it is constructed (valid groups: "
+                               f"{', '.join(groups)}; granular packings --group {group} lists its compact packings)")
+        ranges = "; ".join(f"{f.name} {f.chi_range[0]:.6g}–{f.chi_range[1]:g}" for f in mine)
+        raise PatternError(f"χ = {chi:g}: no constructed family{' of group ' + group if group else ''} is valid "
+                           f"there (valid: {ranges})")
     rows = []
     for fam, br in found:
         cell = fam.cell(chi)

@@ -68,6 +68,9 @@ def _refine(design_path: Path, sizes: str, cells: str, strain: float, timeout: f
         check_finite("--sizes", h, positive=True, valid="mesh sizes in mm, e.g. 1.2,0.6,0.3")
     if len(hs) < 2:
         raise InputError(f"--sizes {sizes!r} needs at least two mesh sizes")
+    if any(a <= b for a, b in zip(hs, hs[1:])):
+        raise InputError(f"--sizes {sizes!r} must go from coarse to fine, each size smaller than the one before "
+                         f"(e.g. {','.join(f'{h:g}' for h in sorted(set(hs), reverse=True))})")
     if plot is not None:
         from ..files import check_writable
 
@@ -103,7 +106,7 @@ def _refine(design_path: Path, sizes: str, cells: str, strain: float, timeout: f
 
 def verify(
     target: str = typer.Argument(..., metavar="DECK | refine", help="A CalculiX deck (.inp from 'granular deck --dialect calculix'), or 'refine'."),
-    design: Optional[Path] = typer.Argument(None, metavar="[DESIGN]", help="With 'refine': the design JSON file."),
+    design: Optional[Path] = typer.Argument(None, metavar="[DESIGN]", help="With 'refine': the design JSON file (or a specimen: its design's unit cell)."),
     timeout: float = typer.Option(1800.0, "--timeout", help="Seconds before a ccx run is stopped."),
     threads: int = typer.Option(2, "--threads", help="OMP_NUM_THREADS for ccx."),
     sizes: str = typer.Option("1.2,0.6,0.3", "--sizes", help="With 'refine': mesh sizes in mm, coarse to fine."),
