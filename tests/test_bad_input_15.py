@@ -5,6 +5,8 @@ specimen exists, not after the print sets and the fixture drawing have been buil
 
 from __future__ import annotations
 
+import json
+
 import pytest
 
 from granular_cli.errors import InputError
@@ -35,13 +37,14 @@ def test_sweep_cases_take_the_largest_valid_cell():
         make_cases("P8p-P7p", [0.4], strain=-0.3, engine="geometry", cells=(largest + 1, 1))
 
 
-def test_make_refuses_a_too_fine_mesh_before_the_print_sets(tmp_path):
+def test_make_refuses_a_too_fine_mesh_before_the_print_sets(tmp_path, monkeypatch):
     """The decks' checks run in the specimen stage: the stages after it never start."""
     from granular_cli.bundle import MakeOptions, build_package
 
+    monkeypatch.setenv("GRANULAR_DB", str(tmp_path / "db.sqlite"))      # the default database, created
     started = []
     with pytest.raises(InputError, match="limit of 500,000"):
-        build_package(MakeOptions(mesh_mm=0.001, simulate=False, db=str(tmp_path / "db.sqlite")),
+        build_package(MakeOptions(mesh_mm=0.001, simulate=False),
                       tmp_path / "out", on_stage=lambda name, label: started.append(name))
     assert started == ["design", "plots", "specimen"]
     assert not (tmp_path / "out").exists()
@@ -165,3 +168,34 @@ def test_more_options_named_in_their_refusal(tmp_path, docs15, args, needles):
     r = run_cli(*(a.format(d=docs15) for a in args), cwd=tmp_path)
     _one_line(r, *needles)
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("args", [
+    ("design", "-o", "d.json"),
+    ("scene", "{d}/design.json", "-o", "s.json"),
+    ("make", "--no-sim", "-o", "out"),
+    ("sweep", "P8p-P7p", "--chi", "0.4", "--workers", "0", "-o", "s.csv"),
+])
+def test_a_named_database_must_exist_where_it_is_only_read(tmp_path, docs15, args):
+    """--db names a database to read from: a missing one is refused (not created and seeded), as
+    the materials commands that only read refuse it; the default database is still created."""
+    missing = tmp_path / "lab.sqlite"
+    r = run_cli(*(a.format(d=docs15) for a in args), "--db", missing, cwd=tmp_path)
+    _one_line(r, "does not exist", "lab.sqlite")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_design_and_scene_read_their_materials_from_the_named_database(tmp_path, docs15):
+    db = tmp_path / "lab.sqlite"
+    toml = tmp_path / "rubber.toml"
+    toml.write_text('[[material]]\nname = "LabRubber"\nmodel = "mooney-rivlin"\nC10_MPa = 0.2\nC01_MPa = 0.2\n'
+                    'D1_per_MPa = 0.05\nsource = "a lab measurement"\n')
+    assert run_cli("materials", "add", toml, "--db", db).returncode == 0
+    r = run_cli("design", "--soft", "LabRubber", "-o", tmp_path / "d.json", "--db", db)
+    assert r.returncode == 0, r.stderr
+    r = run_cli("scene", tmp_path / "d.json", "-o", tmp_path / "s.json", "--db", db, "--json")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["soft_material"]["name"] == "LabRubber"
+    r = run_cli("design", "--soft", "LabRubber", "-o", tmp_path / "d2.json",
+                env={"GRANULAR_DB": str(tmp_path / "other.sqlite")})
+    assert r.returncode == 2 and "LabRubber" in r.stderr           # not in the default database

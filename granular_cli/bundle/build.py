@@ -59,7 +59,7 @@ def _stage_design(ctx: Context):
     from ..materials import open_db, soft_and_hard
 
     o = ctx.options
-    db = open_db(o.db)
+    db = open_db(o.db, create=o.db is None)      # a database named with --db must exist (it is only read)
     soft, hard = soft_and_hard(o.soft, o.hard, db)  # unknown or swapped names fail here, before any work
     d = make_design(o.pair, o.chi, radius_mm=o.radius_mm, thickness_mm=o.thickness_mm, strain=o.strain,
                     soft=soft.name, hard=hard.name)

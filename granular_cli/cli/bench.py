@@ -86,7 +86,7 @@ def accuracy(
     rings = ",".join(fixture_level_text(r) for r in FIXTURE_LEVELS) if rings is None else rings
     ring_levels = parse_fixture_levels(rings, mu) if specimen else []
     d = load_document(design_file, expect=("design",)) if design_file else make_design()
-    mats = open_db(db)
+    mats = open_db(db, create=db is None)         # a database named with --db must exist (it is only read)
     soft, hard = soft_and_hard(d.soft_material, d.hard_material, mats)
     say = err_console()
     spec = None

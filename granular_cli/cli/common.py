@@ -63,6 +63,17 @@ def progress_bar(label: str, detail: bool = False):
     return Progress(*cols, console=console, transient=True, disable=not console.is_terminal)
 
 
+def read_db(db: str | None):
+    """The materials database a reading command was given with ``--db`` (it must exist: only a
+    command that writes to one creates it), or None for the default one (``$GRANULAR_DB`` or the
+    user data dir, created and seeded on first use)."""
+    if db is None:
+        return None
+    from ..materials import open_db
+
+    return open_db(db, create=False)
+
+
 def err_console():
     from rich.console import Console
 

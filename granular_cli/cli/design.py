@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from .common import PLOT_SUFFIXES, check_finite, check_suffix, console, err_console, print_json
+from .common import PLOT_SUFFIXES, check_finite, check_suffix, console, err_console, print_json, read_db
 
 __all__ = ["register"]
 
@@ -190,6 +190,8 @@ def design(
     soft: str = typer.Option("DM60", "--soft", help="Material of the large particles."),
     hard: str = typer.Option("VeroWhite", "--hard", help="Material of the small particles."),
     output: Optional[Path] = typer.Option(None, "--output", "-o", help="Write the design document (JSON)."),
+    db: Optional[str] = typer.Option(None, "--db", help="Materials database file to read the materials from "
+                                     "(an existing one; default: $GRANULAR_DB or the user data dir)."),
     force: bool = typer.Option(False, "--force", help="Overwrite an existing output file."),
     json_out: bool = _JSON,
 ):
@@ -207,7 +209,7 @@ def design(
         check_writable(output, force=force)
     from ..materials import soft_and_hard
 
-    soft, hard = (m.name for m in soft_and_hard(soft, hard))    # unknown or swapped: one line, before writing
+    soft, hard = (m.name for m in soft_and_hard(soft, hard, read_db(db)))   # unknown or swapped: one line, before writing
     d = make_design(pair, chi, radius_mm=radius, thickness_mm=thickness, strain=strain, soft=soft, hard=hard)
     for w in d.warnings:
         err_console().print(f"warning: {w}")

@@ -6,10 +6,11 @@ fixture scene of the full specimen in its walls."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Optional
 
 import typer
 
-from .common import check_finite, check_suffix, console, parse_cells, print_json
+from .common import check_finite, check_suffix, console, parse_cells, print_json, read_db
 
 __all__ = ["register", "MAX_RADIUS_SCATTER"]
 
@@ -21,6 +22,8 @@ def scene(
     design_file: Path = typer.Argument(..., help="A design (granular design -o design.json) for a unit cell, or a "
                                                  "specimen (granular specimen -o specimen.json) for the fixture."),
     output: Path = typer.Option(..., "--output", "-o", help="Scene file to write (JSON)."),
+    db: Optional[str] = typer.Option(None, "--db", help="Materials database file the scene copies its materials "
+                                     "from (an existing one; default: $GRANULAR_DB or the user data dir)."),
     cells: str = typer.Option("1x1", "--cells", help="Periodic cell of M1xM2 primitive cells."),
     strain: float = typer.Option(None, "--strain", help="Target engineering strain along θ (default: the design's)."),
     unload: bool = typer.Option(False, "--unload", help="Return to ε = 0 after the target (reversibility)."),
@@ -105,6 +108,7 @@ def scene(
     if not 0 <= contact_samples <= MAX_CONTACT_SAMPLES:
         raise InputError(f"--contact-samples = {contact_samples} is outside 0–{MAX_CONTACT_SAMPLES}")
     doc = load_document(design_file, expect=("design", "specimen"))
+    mats = read_db(db)
     held = {}                         # --hold, or each scene builder's own default for its kind
     if hold is not None:
         target = strain if strain is not None else (doc.design.strain if doc.kind == "specimen" else doc.strain)
@@ -125,7 +129,7 @@ def scene(
             step.setdefault("d_strain", FIXTURE_FINE_D_STRAIN)
         res = SceneResolution(rings=rings or FIXTURE_RINGS, max_iterations=FIXTURE_MAX_ITERATIONS,
                               friction_passes=friction_passes, contact_samples=contact_samples)
-        sc = scene_from_specimen(doc, *soft_and_hard(doc.soft_material, doc.hard_material),
+        sc = scene_from_specimen(doc, *soft_and_hard(doc.soft_material, doc.hard_material, mats),
                                  strain=strain, unload=unload, **step, mu=mu,
                                  mu_wall=mu if mu_wall is None else mu_wall, resolution=res,
                                  imperfections=imperfections, seed=seed, hard_particles=hard_particles, **held)
@@ -141,7 +145,7 @@ def scene(
     design = doc
     _check_scene_size(design, m1, m2)
     rings = rings or 8
-    sc = scene_from_design(design, *soft_and_hard(design.soft_material, design.hard_material),
+    sc = scene_from_design(design, *soft_and_hard(design.soft_material, design.hard_material, mats),
                            cells=(m1, m2), strain=strain, unload=unload, **step, mu=mu,
                            resolution=SceneResolution(rings=rings, friction_passes=friction_passes,
                                                       contact_samples=contact_samples),

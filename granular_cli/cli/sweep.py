@@ -50,6 +50,10 @@ def sweep(
     check_finite("--mesh", mesh, positive=True)
     if scheduler is not None and not decks_only:
         check_scheduler(scheduler)
+    if db is not None:                    # only read: it must exist (else every case would fail on its own)
+        from ..materials import open_db
+
+        open_db(db, create=False).close()
     cases = make_cases(pair, parse_range(chi), strain=strain, engine=engine,
                        thetas=parse_range(theta, "--theta") if theta else None, cells=parse_cells(cells),
                        mesh_mm=mesh, mu=mu)

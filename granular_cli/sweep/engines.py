@@ -45,7 +45,7 @@ def _builtin(case: Case, db) -> dict:
     from ..sim.simulate import simulate
 
     d = case_design(case)
-    mats = open_db(db)
+    mats = open_db(db, create=db is None)
     scene = scene_from_design(d, mats.get(d.soft_material), mats.get(d.hard_material), cells=case.cells,
                               strain=case.strain, mu=case.mu or 0.0)
     r = simulate(scene)
@@ -63,7 +63,7 @@ def _calculix(case: Case, db) -> dict:
     from ..sim.pattern_match import MATCH_TRANSFORMED, pattern_match
 
     d = case_design(case)
-    mats = open_db(db)
+    mats = open_db(db, create=db is None)
     r = run_unit_cell(d, cells=case.cells, mesh_mm=case.mesh_mm, strain=case.strain,
                       mu=friction("particle-particle") if case.mu is None else case.mu, soft=mats.get(d.soft_material),
                       hard=mats.get(d.hard_material))
