@@ -140,8 +140,8 @@ def load_document(path: Path, expect: tuple[str, ...] | None = None) -> Document
     except OSError as exc:
         raise InputError(f"file {str(path)!r} cannot be read ({exc.strerror or exc.__class__.__name__})") from None
     kind = raw.get("kind") if isinstance(raw, dict) else None
-    if kind is None:
-        raise InputError(f"file {str(path)!r} is JSON but not a granular document (no \"kind\"); valid: a "
+    if not isinstance(kind, str):
+        raise InputError(f"file {str(path)!r} is JSON but not a granular document (no \"kind\" name); valid: a "
                          f"document written by granular ({', '.join(expect or _KINDS)})")
     if kind not in _KINDS:
         raise InputError(f"file {str(path)!r} has document kind {kind!r}; valid: {', '.join(_KINDS)}")

@@ -32,9 +32,9 @@ def test_sweep_cases_take_the_largest_valid_cell():
 
     per_cell = 3                                       # P8': one L and two S discs per primitive cell
     largest = MAX_PARTICLES // per_cell
-    assert len(make_cases("P8p-P7p", [0.4], strain=-0.3, engine="geometry", cells=(largest, 1))) == 1
+    assert len(make_cases("P8p-P7p", [0.4], strain=-0.3, engine="builtin", cells=(largest, 1))) == 1
     with pytest.raises(InputError, match=f"M1·M2 ≤ {largest:,}"):
-        make_cases("P8p-P7p", [0.4], strain=-0.3, engine="geometry", cells=(largest + 1, 1))
+        make_cases("P8p-P7p", [0.4], strain=-0.3, engine="builtin", cells=(largest + 1, 1))
 
 
 def test_make_refuses_a_too_fine_mesh_before_the_print_sets(tmp_path, monkeypatch):
@@ -42,12 +42,13 @@ def test_make_refuses_a_too_fine_mesh_before_the_print_sets(tmp_path, monkeypatc
     from granular_cli.bundle import MakeOptions, build_package
 
     monkeypatch.setenv("GRANULAR_DB", str(tmp_path / "db.sqlite"))      # the default database, created
-    started = []
-    with pytest.raises(InputError, match="limit of 500,000"):
-        build_package(MakeOptions(mesh_mm=0.001, simulate=False),
-                      tmp_path / "out", on_stage=lambda name, label: started.append(name))
-    assert started == ["design", "plots", "specimen"]
-    assert not (tmp_path / "out").exists()
+    for mesh, needle in ((0.001, "limit of 500,000"), (3.0, "smallest particle radius 2.4 mm")):
+        started = []
+        with pytest.raises(InputError, match=needle):
+            build_package(MakeOptions(mesh_mm=mesh, simulate=False),
+                          tmp_path / "out", on_stage=lambda name, label: started.append(name))
+        assert started == ["design", "plots", "specimen"]
+        assert not (tmp_path / "out").exists()
 
 
 # --- a usability review's findings (fifteenth session) ------------------------------------------
@@ -117,7 +118,8 @@ def test_sweep_refuses_an_unphysical_friction(tmp_path):
 
 @pytest.mark.parametrize("args, needles", [
     (("export", "dxf", "{d}/specimen.json", "-o", "fixture.dxf"), ("names a .dxf file", "'fixture'")),
-    (("export", "stl", "{d}/specimen.json", "-o", "print", "--chord-error", "100"), ("--chord-error = 100", "0.5")),
+    (("export", "stl", "{d}/specimen.json", "-o", "print", "--chord-error", "100"), ("--chord-error = 100", "12 facets")),
+    (("export", "stl", "{d}/specimen.json", "-o", "print.stl"), ("names a .stl file", "'print'")),
     (("window", "P8p-P7p", "--order-plot", "op.png"), ("--order-plot", "--simulated")),
     (("window", "P8p-P7p", "--samples", "1"), ("--samples = 1", "at least 3")),
 ])
@@ -130,17 +132,21 @@ def test_options_that_would_do_nothing_or_nonsense_are_refused(tmp_path, docs15,
 def test_print_set_refuses_a_chord_error_coarser_than_a_cylinder():
     from granular_cli.fabrication import make_specimen
     from granular_cli.fabrication.stl import print_set
-    from granular_cli.fabrication.tessellation import MAX_CHORD_ERROR_MM
+    from granular_cli.fabrication.tessellation import MIN_PRINT_SEGMENTS, max_chord_error
     from granular_cli.geometry.design import make_design
 
     spec = make_specimen(make_design(), (1, 1))
-    assert print_set(spec, MAX_CHORD_ERROR_MM).segments          # the coarsest valid one
-    with pytest.raises(InputError, match=r"outside \(0, 0.5\] mm"):
-        print_set(spec, 2 * MAX_CHORD_ERROR_MM)
+    top = max_chord_error(2.4)                                     # the paper's hard discs, r = 2.4 mm
+    assert min(print_set(spec, top).segments.values()) >= MIN_PRINT_SEGMENTS   # the coarsest valid one
+    with pytest.raises(InputError, match=r"fewer than 12 facets; valid: 0 < chord error <= 0.0817 mm"):
+        print_set(spec, 1.01 * top)
 
 
 @pytest.mark.parametrize("make, needle", [
-    (lambda p: p.write_text('{"files": []}'), 'not a granular document (no "kind")'),
+    (lambda p: p.write_text('{"files": []}'), 'not a granular document (no "kind" name)'),
+    (lambda p: p.write_text('{"kind": ["design"]}'), 'not a granular document (no "kind" name)'),
+    (lambda p: p.write_text('{"kind": {}}'), 'not a granular document (no "kind" name)'),
+    (lambda p: p.write_text('[1, 2]'), 'not a granular document (no "kind" name)'),
     (lambda p: p.write_bytes(b"solid\x00\xff\xfe binary STL"), "is not text (a binary file"),
     (lambda p: p.write_text("{bad"), "is not JSON (line 1"),
     (lambda p: p.mkdir(), "is a folder, not a granular JSON document"),
@@ -199,3 +205,15 @@ def test_design_and_scene_read_their_materials_from_the_named_database(tmp_path,
     r = run_cli("design", "--soft", "LabRubber", "-o", tmp_path / "d2.json",
                 env={"GRANULAR_DB": str(tmp_path / "other.sqlite")})
     assert r.returncode == 2 and "LabRubber" in r.stderr           # not in the default database
+
+
+def test_friction_passes_range_is_checked_before_the_friction(tmp_path, docs15):
+    r = run_cli("scene", docs15 / "specimen.json", "--friction-passes", "-1", "-o", "s.json", cwd=tmp_path)
+    _one_line(r, "--friction-passes = -1 is outside 0–")
+
+
+def test_a_geometry_sweep_takes_any_cell():
+    """The geometry engine builds no unit cell: the cell limit is not its."""
+    from granular_cli.sweep import make_cases
+
+    assert len(make_cases("P8p-P7p", [0.4], strain=-0.3, engine="geometry", cells=(1000, 1000))) == 1

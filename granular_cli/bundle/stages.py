@@ -45,8 +45,11 @@ def stage_specimen(ctx):
 
 def stage_print(ctx):
     from ..fabrication import print_set
+    from ..fabrication.tessellation import DEFAULT_CHORD_ERROR_MM, max_chord_error
 
-    ps = print_set(ctx.objects["specimen"])
+    spec = ctx.objects["specimen"]
+    # the printer's resolution, or finer where the smallest discs would otherwise get too few facets
+    ps = print_set(spec, min(DEFAULT_CHORD_ERROR_MM, max_chord_error(min(p.radius for p in spec.parts))))
     out = []
     for rel, data in ps.files():
         ctx.write_bytes(f"stl/{rel}", bytes(data))
@@ -68,7 +71,7 @@ def stage_print(ctx):
         "- place halves against the top and bottom walls and circular segments against the side walls, flat "
         "face on the wall; the positioning jig layers of `fixture.dxf` show every outline and id",
         "- particles touch each other and the walls but are uncompressed; load at 0.02 mm/s (paper §2) to "
-        f"ε = {ctx.objects['design'].strain:.2f} (this package's target strain; the paper's: −0.20)"]}
+        f"ε = {ctx.objects['design'].strain:g} (this package's target strain; the paper's: −0.2)"]}
     return out
 
 
@@ -162,9 +165,9 @@ def stage_simulation(ctx):
         "lines": [
             f"- effects: {', '.join(r.effects)}; {len(r.strain)} increments in {r.wall_time_s:.2f} s "
             f"({int(np.sum(~r.converged))} not converged)",
-            f"- σ_eng at ε = {r.strain[k]:.2f}: {r.stress_MPa[k]:.4f} MPa; first hard–hard contact at ε = "
+            f"- σ_eng at ε = {r.strain[k]:.4g}: {r.stress_MPa[k]:.4f} MPa; first hard–hard contact at ε = "
             + (f"{touch:.3f}" if touch is not None else "none"),
-            f"- predicted pattern at ε = {r.strain[k]:.2f}: "
+            f"- predicted pattern at ε = {r.strain[k]:.4g}: "
             + (f"transformed into {d.final}" if r.transformed else f"not transformed into {d.final}")
             + (f" (pattern match s = {r.pattern_match[k]:.2f}; " if r.pattern_match is not None else " (")
             + f"dimer fraction {r.order_parameter[k]:.2f})",

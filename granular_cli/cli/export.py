@@ -141,13 +141,14 @@ def stl(
     from ..errors import InputError
 
     check_finite("--chord-error", chord_error, positive=True, valid="a length in mm, e.g. 0.016")
-    from ..fabrication.tessellation import check_chord_error
-
-    check_chord_error(chord_error, "--chord-error")
     check_finite("--spacing", spacing, valid="a gap in mm ≥ 0")
     if spacing < 0:
         raise InputError(f"--spacing = {spacing:g} mm; valid: a gap between parts on a plate ≥ 0 mm (default 3)")
+    _refuse_a_file(output)                       # before any work: -o print.stl names a file, not a folder
     s = _load(specimen_file)
+    from ..fabrication.tessellation import check_chord_error
+
+    check_chord_error(chord_error, min(p.radius for p in s.parts), "--chord-error")
     ps = print_set(s, chord_error, _parse_tray(tray), spacing)
     names = ps.file_names() + ["manifest.json"]
     summary = {"specimen": str(specimen_file), **ps.summary(), "files": names}

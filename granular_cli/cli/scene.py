@@ -100,11 +100,11 @@ def scene(
     for name, v in (("--mu", mu), ("--mu-wall", mu_wall)):
         if v is not None:
             check_friction(v, name)
+    if not 0 <= friction_passes <= MAX_FRICTION_PASSES:
+        raise InputError(f"--friction-passes = {friction_passes} is outside 0–{MAX_FRICTION_PASSES}")
     if friction_passes and not (mu or mu_wall):
         raise InputError(f"--friction-passes = {friction_passes} re-solves the friction, but the scene has none; "
                          "valid: --mu > 0 (the paper: 0.1), or no --friction-passes")
-    if not 0 <= friction_passes <= MAX_FRICTION_PASSES:
-        raise InputError(f"--friction-passes = {friction_passes} is outside 0–{MAX_FRICTION_PASSES}")
     if not 0 <= contact_samples <= MAX_CONTACT_SAMPLES:
         raise InputError(f"--contact-samples = {contact_samples} is outside 0–{MAX_CONTACT_SAMPLES}")
     doc = load_document(design_file, expect=("design", "specimen"))

@@ -60,7 +60,13 @@ def _soft_modulus(material) -> float:
 
 
 def check_cell_budget(design, cells: tuple[int, int], mesh_mm: float) -> float:
-    """``check_element_budget`` for the unit cell of ``cells`` (its real particles, ghosts aside)."""
+    """``check_element_budget`` for the unit cell of ``cells`` (its real particles, ghosts aside),
+    after the size check every disc's mesh makes (``mesh.mesh_disc``: no coarser than the disc), so
+    that a size the smallest disc refuses is refused before any meshing, naming the tighter bound."""
+    r_min = min(d.radius for d in design.initial_cell.discs)
+    if math.isfinite(mesh_mm) and mesh_mm > r_min:
+        raise InputError(f"mesh size = {mesh_mm:g} mm is larger than the smallest particle radius {r_min:g} mm "
+                         f"(the hard discs); valid: 0 < size <= {r_min:g}")
     area = cells[0] * cells[1] * sum(math.pi * d.radius ** 2 for d in design.initial_cell.discs)
     return check_element_budget(area, mesh_mm, f"unit cell {cells[0]}x{cells[1]}")
 

@@ -305,7 +305,7 @@ def print_set(specimen: Specimen, chord_error_mm: float = DEFAULT_CHORD_ERROR_MM
               tray_mm=DEFAULT_TRAY_MM, spacing_mm: float = DEFAULT_SPACING_MM,
               margin_mm: float = DEFAULT_MARGIN_MM) -> PrintSet:
     """Shapes, template meshes and plate layouts of a specimen (meshes of plates are built on demand)."""
-    check_chord_error(chord_error_mm)
+    check_chord_error(chord_error_mm, min(p.radius for p in specimen.parts))
     check_triangle_budget(specimen, chord_error_mm)
     shapes = part_shapes(specimen, chord_error_mm)
     for s in shapes:

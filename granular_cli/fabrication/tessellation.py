@@ -21,15 +21,25 @@ __all__ = ["DEFAULT_CHORD_ERROR_MM", "segments_for", "circle_polygon", "outline_
 DEFAULT_CHORD_ERROR_MM = 0.016
 
 
-#: the coarsest chord error a print set takes, mm: a 2.4 mm hard disc then has 13 facets; coarser
-#: facets are no longer the cylinder the design and the FE decks assume
-MAX_CHORD_ERROR_MM = 0.5
+#: the fewest facets a printed circle may have: coarser, a part is no longer the cylinder the design
+#: and the FE decks assume (12 facets: a chord error of 3.4 % of the radius)
+MIN_PRINT_SEGMENTS = 12
 
 
-def check_chord_error(chord_error_mm: float, name: str = "chord error") -> float:
-    """``chord_error_mm`` if it is in (0, MAX_CHORD_ERROR_MM], else ``InputError``."""
-    if not (math.isfinite(chord_error_mm) and 0 < chord_error_mm <= MAX_CHORD_ERROR_MM):
-        raise InputError(f"{name} = {chord_error_mm:g} mm is outside (0, {MAX_CHORD_ERROR_MM:g}] mm "
+def max_chord_error(radius: float) -> float:
+    """The largest chord error (mm) that still gives a circle of ``radius`` MIN_PRINT_SEGMENTS facets."""
+    return radius * (1.0 - math.cos(math.pi / MIN_PRINT_SEGMENTS))
+
+
+def check_chord_error(chord_error_mm: float, smallest_radius: float, name: str = "chord error") -> float:
+    """``chord_error_mm`` if it is positive and gives the smallest circle (``smallest_radius``, mm)
+    at least MIN_PRINT_SEGMENTS facets, else ``InputError`` naming the largest valid value."""
+    top = max_chord_error(smallest_radius)
+    if not (math.isfinite(chord_error_mm) and 0 < chord_error_mm <= top):
+        digits = 2 - math.floor(math.log10(top))                   # 3 significant digits, rounded down:
+        shown = math.floor(top * 10**digits) / 10**digits           # the value shown is itself valid
+        raise InputError(f"{name} = {chord_error_mm:g} mm would print the {smallest_radius:g} mm discs with fewer than "
+                         f"{MIN_PRINT_SEGMENTS} facets; valid: 0 < chord error <= {shown:g} mm for this specimen "
                          f"(default {DEFAULT_CHORD_ERROR_MM:g}, a printer's resolution)")
     return float(chord_error_mm)
 

@@ -31,6 +31,9 @@ PAPER_WINDOWS: dict[str, dict] = {
 }
 PAPER_SOURCE = "paper §4.2 and Fig. 6 (unit-cell FE, ABAQUS/Standard)"
 
+#: A density gain no larger than this is none (rounding at a window's end, where the families meet).
+_GAIN_TOL = 1e-12
+
 #: Relative nudge off an end where ψ_final − ψ_initial vanishes identically (χ8, 1).
 _END_NUDGE = 1e-9
 
@@ -56,7 +59,7 @@ class Pair:
         """Compaction raises the density at χ: inside a window and ψ_final > ψ_initial there —
         not at a window's end where the two families meet (ψ equal, Ū = identity)."""
         return (any(lo <= chi <= hi for lo, hi in self.density_window)
-                and self.final.density(chi) > self.initial.density(chi))
+                and self.final.density(chi) - self.initial.density(chi) > _GAIN_TOL)
 
     def to_dict(self) -> dict:
         return {

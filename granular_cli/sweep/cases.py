@@ -76,7 +76,8 @@ def make_cases(pair: str, chis: list[float], *, strain: float, engine: str,
         raise InputError(f"--strain = {strain:g} must be compressive, in [{MIN_STRAIN:g}, 0)")
     from ..fabrication.layout import check_unit_cell_size
 
-    check_unit_cell_size(*cells, len(p.initial.kinds))             # else every case would fail (or swap) on its own
+    if engine != "geometry":                                      # the geometry engine builds no cell
+        check_unit_cell_size(*cells, len(p.initial.kinds))         # else every case would fail (or swap) on its own
     ths = thetas if thetas else [None]
     return [Case(p.name, float(c), float(strain), engine, None if t is None else float(t), tuple(cells), mesh_mm,
                  None if mu is None else float(mu))

@@ -102,7 +102,7 @@ def test_simulation_in_package(paper_package):
     assert all(s <= 0 for s in res["stress_MPa"])
     assert (out / "simulation" / "pattern_final.png").stat().st_size > 1000
     report = (out / "report.md").read_text()
-    assert "transformed into P7'" in report and "to ε = -0.20 (this package's target strain" in report
+    assert "transformed into P7'" in report and "to ε = -0.2 (this package's target strain" in report
 
 
 def test_the_simulation_and_the_report_follow_the_strain(tmp_path):
@@ -115,7 +115,7 @@ def test_the_simulation_and_the_report_follow_the_strain(tmp_path):
     res = json.loads((out / "simulation" / "result.json").read_text())
     assert min(res["strain"]) == pytest.approx(-0.1)
     report = (out / "report.md").read_text()
-    assert "to ε = -0.10 (this package's target strain" in report
+    assert "to ε = -0.1 (this package's target strain" in report
     assert "into P3'" in report and "dimers" not in report
 
 

@@ -74,8 +74,9 @@ def test_no_pair_is_feasible_where_its_families_meet(pair):
     p = get_pair(pair)
     for lo, hi in p.density_window:
         for end in (lo, hi):
-            gain = p.final.density(end) - p.initial.density(end)
-            assert p.feasible(end) == (gain > 0)
+            assert not p.feasible(end)
+            assert p.feasible(end + 1e-3 * (hi - lo)) or end == hi       # just inside, it is
+            assert p.feasible(end - 1e-3 * (hi - lo)) or end == lo
     assert not p.feasible(1.0)
 
 

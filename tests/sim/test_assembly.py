@@ -56,6 +56,8 @@ def test_fused_assembly_is_the_scattered_one_to_the_last_bit(name):
     fused, system = _hessians(scene, fused=True)
     scattered, _ = _hessians(scene, fused=False)
     assert system._base is not None and len(system._base.key) == (2 if "meshed" in name else 1)
+    fixed = [i for i, p in enumerate(system.pieces) if getattr(p, "fixed_pattern", False)]
+    assert sorted(system._sink()[0]) == fixed           # the fused run did add every fixed piece in place
     grew = False
     for (E1, g1, H1), (E2, g2, H2) in zip(fused, scattered):
         assert E1 == E2 and np.array_equal(g1, g2)
