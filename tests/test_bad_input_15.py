@@ -217,3 +217,13 @@ def test_a_geometry_sweep_takes_any_cell():
     from granular_cli.sweep import make_cases
 
     assert len(make_cases("P8p-P7p", [0.4], strain=-0.3, engine="geometry", cells=(1000, 1000))) == 1
+
+
+def test_the_no_load_warning_names_one_strain_once():
+    from granular_cli.sim.simulate import _no_load_note
+
+    one = _no_load_note([-0.01, -0.03, -0.05], [-0.01, 0.0, -0.02], 0.8)
+    assert "at 1 of 3 increments, ε = -0.030:" in one
+    two = _no_load_note([-0.01, -0.03, -0.05], [0.0, 0.0, -0.02], 0.8)
+    assert "at 2 of 3 increments, ε = -0.010 … -0.030:" in two
+    assert _no_load_note([-0.01], [-0.01], 0.8) is None

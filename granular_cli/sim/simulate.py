@@ -407,8 +407,10 @@ def _no_load_note(strain, stress, G0: float) -> str | None:
     idle = (e < 0.0) & (np.abs(s) < NO_LOAD_FRACTION * G0)
     if not idle.any():
         return None
-    return (f"the specimen carried no load (|σ_eng| < {NO_LOAD_FRACTION * G0:.1e} MPa) at {int(idle.sum())} of "
-            f"{len(e)} increments, ε = {e[idle].max():.3f} … {e[idle].min():.3f}: its packing rearranges there as a "
+    where = (f"ε = {e[idle].max():.3f}" if idle.sum() == 1 else f"ε = {e[idle].max():.3f} … {e[idle].min():.3f}")
+    n = int(idle.sum())
+    return (f"the specimen carried no load (|σ_eng| < {NO_LOAD_FRACTION * G0:.1e} MPa) at {n} of {len(e)} "
+            f"increment{'' if len(e) == 1 else 's'}, {where}: its packing rearranges there as a "
             "mechanism at no load; on the paper's specimen CalculiX's carries load from the start, and this "
             "is most of the difference between the two (docs/sim.md, \"Not done (fixture)\")")
 
