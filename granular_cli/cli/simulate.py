@@ -92,11 +92,10 @@ def simulate(
     if sc.geometry == "fixture":
         c.print("fixture: σ_eng = plate force per mm of thickness / W0 (= F / (W0·T0)), ε = plate displacement / H0; "
                 "pairing over all hard discs, pattern match over the interior ones")
-        c.print(f"the finite specimen's path branches (seed {sc.seed}): rerun with granular scene --seed N for the "
-                "spread — over three seeds with the paper's friction (--mu 0.1; the default is 0) at 4 rings and "
-                "Δε = 0.02, σ_eng(−0.2) moved by 8 % (−0.264 … −0.285 MPa) and the RMS difference to CalculiX by "
-                "1 point (11.5–12.4 %); at 6 rings the branches differ more (docs/sim.md, \"The full specimen in its "
-                "fixture\")")
+        from ..sim.accuracy import fixture_level_trust
+
+        c.print(fixture_level_trust(sc.resolution.rings, sc.loading.d_strain)
+                + f"; the path branches with the seed (this run: {sc.seed}; rerun with granular scene --seed N)")
     if "deformable-hard" in result.effects:
         c.print("meshed hard discs (deformable-hard): pairing and the min hard gap read their centre nodes and "
                 "undeformed radii — a gap below 0 is their flattening where they press together")

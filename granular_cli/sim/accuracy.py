@@ -16,7 +16,8 @@ import numpy as np
 
 from .specimen_scene import FIXTURE_FINE_D_STRAIN, FIXTURE_FINE_RINGS
 
-__all__ = ["FIXTURE_LEVELS", "LEVELS", "Level", "difference_shares", "fixture_level", "fixture_level_text",
+__all__ = ["FIXTURE_LEVELS", "LEVELS", "Level", "MEASURED_FIXTURE_LEVELS", "difference_shares", "fixture_level",
+           "fixture_level_text", "fixture_level_trust",
            "line_contact_force", "relative_rms", "run_fixture_levels", "run_levels"]
 
 #: (mesh rings per soft disc, strain increment), coarse to fine
@@ -27,6 +28,34 @@ LEVELS: tuple[tuple[int, float], ...] = ((4, 0.02), (6, 0.02), (8, 0.02), (8, 0.
 #: defaults) at 0.02, 5 rings at 0.01 (the nearest to both goals) and the fine level (``--fine``:
 #: 6 rings at 0.005); times and errors in docs/sim.md ("Which level to pick")
 FIXTURE_LEVELS: tuple = ((3, 0, None), (4, 0, None), (5, 0, 0.01), (FIXTURE_FINE_RINGS, 0, FIXTURE_FINE_D_STRAIN))
+
+
+#: what each fixture level measured against CalculiX on the paper's specimen (μ = 0.1, the decks'
+#: hold, RMS of σ_eng over −0.01 … −0.2 against the 1.25 mm run): (rings, Δε) -> the figure, as
+#: docs/sim.md "Which level to pick" reports it (fourteenth and fifteenth sessions)
+MEASURED_FIXTURE_LEVELS: dict[tuple[int, float], str] = {
+    (4, 0.02): "median 11.6 % (11.1–20.5 %, seeds 0–7)",
+    (4, 0.01): "11.2–11.6 % (seeds 0–3)",
+    (4, 0.005): "11.1–11.3 % (seeds 0–3)",
+    (5, 0.02): "12.4–23.4 % (seeds 0–3)",
+    (5, 0.01): "10.1–10.5 % (seeds 0–3)",
+    (5, 0.0075): "10.1–10.3 % (seeds 0–3)",
+    (5, 0.005): "8.4–10.2 % (seeds 0–3)",
+    (6, 0.01): "13.5–15.0 % (seeds 0–3)",
+    (6, 0.005): "median 8.2 % (5.8–11.5 %, seeds 0–7)",
+}
+
+
+def fixture_level_trust(rings: int, d_strain: float) -> str:
+    """One sentence: how far a fixture scene at ``rings`` and ``d_strain`` was from CalculiX on the
+    paper's specimen (``MEASURED_FIXTURE_LEVELS``), or that it was not measured, with the levels that were."""
+    key = (int(rings), round(float(d_strain), 6))
+    where = "on the paper's specimen with μ = 0.1, against CalculiX 1.25 mm (docs/sim.md, \"Which level to pick\")"
+    if key in MEASURED_FIXTURE_LEVELS:
+        return f"this level ({rings} rings, Δε {d_strain:g}) was {MEASURED_FIXTURE_LEVELS[key]} RMS in σ_eng {where}"
+    return (f"this level ({rings} rings, Δε {d_strain:g}) was not measured against CalculiX; measured {where}: "
+            f"4 rings, Δε 0.02 (the defaults) {MEASURED_FIXTURE_LEVELS[(4, 0.02)]}, 5 rings, Δε 0.01 "
+            f"{MEASURED_FIXTURE_LEVELS[(5, 0.01)]}, 6 rings, Δε 0.005 (--fine) {MEASURED_FIXTURE_LEVELS[(6, 0.005)]}")
 
 
 def fixture_level(level) -> tuple[int, int, float | None]:

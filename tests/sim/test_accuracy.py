@@ -134,3 +134,22 @@ def test_difference_shares_sum_to_one_and_find_where_the_curves_differ(seed, spl
     if np.any(ref_e < split):
         assert abs(shares.sum() - 1.0) < 1e-12
         assert shares[0] == 0.0 and shares[1] > 0.99
+
+
+def test_the_measured_fixture_levels_are_the_docs_table():
+    """``simulate`` tells a fixture scene's user how far its level was from CalculiX: each figure is
+    the one docs/sim.md's "Which level to pick" table reports for that level (no second copy to drift)."""
+    from pathlib import Path
+
+    from granular_cli.sim.accuracy import MEASURED_FIXTURE_LEVELS, fixture_level_trust
+
+    text = (Path(__file__).resolve().parents[2] / "docs" / "sim.md").read_text()
+    table = text[text.index("### Which level to pick"):text.index("### What each session changed")]
+    rows = {line.split("|")[1].strip(): line.split("|")[2].strip() for line in table.splitlines()
+            if line.startswith("| ") and "rings, Δε" in line}
+    for (rings, d), figure in MEASURED_FIXTURE_LEVELS.items():
+        row = next(v for k, v in rows.items() if k.startswith(f"{rings} rings, Δε {d:g}"))
+        assert row == figure, (rings, d, row, figure)
+    assert len(rows) == len(MEASURED_FIXTURE_LEVELS)
+    assert "was median 8.2 %" in fixture_level_trust(6, 0.005)
+    assert "was not measured" in fixture_level_trust(7, 0.005) and "(--fine) median 8.2 %" in fixture_level_trust(7, 0.005)
