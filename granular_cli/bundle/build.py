@@ -56,10 +56,10 @@ class Context:
 
 def _stage_design(ctx: Context):
     from ..geometry.design import make_design
-    from ..materials import open_db, soft_and_hard
+    from ..materials import read_db, soft_and_hard
 
     o = ctx.options
-    db = open_db(o.db, create=o.db is None)      # a database named with --db must exist (it is only read)
+    db = read_db(o.db)
     soft, hard = soft_and_hard(o.soft, o.hard, db)  # unknown or swapped names fail here, before any work
     d = make_design(o.pair, o.chi, radius_mm=o.radius_mm, thickness_mm=o.thickness_mm, strain=o.strain,
                     soft=soft.name, hard=hard.name)

@@ -45,11 +45,10 @@ def stage_specimen(ctx):
 
 def stage_print(ctx):
     from ..fabrication import print_set
-    from ..fabrication.tessellation import DEFAULT_CHORD_ERROR_MM, max_chord_error
+    from ..fabrication.stl import default_chord_error
 
     spec = ctx.objects["specimen"]
-    # the printer's resolution, or finer where the smallest discs would otherwise get too few facets
-    ps = print_set(spec, min(DEFAULT_CHORD_ERROR_MM, max_chord_error(min(p.radius for p in spec.parts))))
+    ps = print_set(spec, default_chord_error(spec))
     out = []
     for rel, data in ps.files():
         ctx.write_bytes(f"stl/{rel}", bytes(data))

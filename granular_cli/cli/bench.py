@@ -55,14 +55,16 @@ def accuracy(
     from ..documents import load_document
     from ..files import check_writable
     from ..geometry.design import make_design
-    from ..materials import open_db, soft_and_hard
+    from ..materials import read_db, soft_and_hard
     from ..sim.accuracy import Level, relative_rms, run_fixture_levels, run_levels
 
     check_finite("--strain", strain)
     if not MIN_STRAIN <= strain < 0:
         raise InputError(f"--strain = {strain:g} must be a compression in [{MIN_STRAIN:g}, 0)")
-    if mu is not None and not (math.isfinite(mu) and 0 <= mu <= 1):
-        raise InputError(f"--mu = {mu} must be a friction coefficient in [0, 1]")
+    if mu is not None:
+        from ..sim.scene import check_friction
+
+        check_friction(mu, "--mu")
     mu = (0.1 if specimen else 0.0) if mu is None else mu
     if plot is not None:
         check_suffix("--plot", plot, PLOT_SUFFIXES, "a plot")    # before minutes of runs
@@ -86,7 +88,7 @@ def accuracy(
     rings = ",".join(fixture_level_text(r) for r in FIXTURE_LEVELS) if rings is None else rings
     ring_levels = parse_fixture_levels(rings, mu) if specimen else []
     d = load_document(design_file, expect=("design",)) if design_file else make_design()
-    mats = open_db(db, create=db is None)         # a database named with --db must exist (it is only read)
+    mats = read_db(db)
     soft, hard = soft_and_hard(d.soft_material, d.hard_material, mats)
     say = err_console()
     spec = None

@@ -63,17 +63,6 @@ def progress_bar(label: str, detail: bool = False):
     return Progress(*cols, console=console, transient=True, disable=not console.is_terminal)
 
 
-def read_db(db: str | None):
-    """The materials database a reading command was given with ``--db`` (it must exist: only a
-    command that writes to one creates it), or None for the default one (``$GRANULAR_DB`` or the
-    user data dir, created and seeded on first use)."""
-    if db is None:
-        return None
-    from ..materials import open_db
-
-    return open_db(db, create=False)
-
-
 def err_console():
     from rich.console import Console
 
@@ -89,6 +78,14 @@ def check_finite(name: str, value: float, *, positive: bool = False, valid: str 
     if positive and value <= 0:
         raise InputError(f"{name} = {value:g} must be positive{'; valid: ' + valid if valid else ''}")
     return value
+
+
+def check_ratio(chi: float) -> float:
+    """``--chi`` as a radius ratio χ = r/R: a finite number in (0, 1], else ``InputError``."""
+    check_finite("χ", chi, positive=True, valid="0 < χ ≤ 1")
+    if not chi <= 1:
+        raise InputError(f"χ = {chi:g} is outside (0, 1]: χ = r/R with r < R")
+    return chi
 
 
 def check_suffix(name: str, path: Path | None, suffixes: tuple[str, ...], what: str = "") -> Path | None:

@@ -18,6 +18,7 @@ _MODELS = ("unit-cell", "full")
 
 
 def _design_of(path: Path, model: str):
+    """(the document the model is built from, the kind of the file read)."""
     from ..documents import load_document
 
     doc = load_document(path, expect=("design", "specimen"))
@@ -25,8 +26,8 @@ def _design_of(path: Path, model: str):
         if doc.kind != "specimen":
             raise InputError(f"--model full needs a specimen document (from 'granular specimen'); "
                              f"{str(path)!r} is a {doc.kind}")
-        return doc
-    return doc.design if doc.kind == "specimen" else doc
+        return doc, doc.kind
+    return (doc.design if doc.kind == "specimen" else doc), doc.kind
 
 
 def deck(
@@ -73,7 +74,7 @@ def deck(
     if seed < 0:
         raise InputError(f"--seed {seed} must be ≥ 0")
     check_writable(output, force=force)
-    doc = _design_of(document, m)
+    doc, given = _design_of(document, m)
     if m == "full" and jitter:
         from ..fabrication import perturbed_specimen
 
@@ -106,15 +107,9 @@ def deck(
         return print_json(summary)
     details = ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in stats.items())
     console().print(f"wrote {output}" + (f" ({details})" if details else ""))
-    if m == "unit-cell" and _is_specimen(document):
+    if m == "unit-cell" and given == "specimen":
         console().print("note: the periodic unit cell of the specimen's design; --model full writes the "
                         "specimen in its fixture")
-
-
-def _is_specimen(path: Path) -> bool:
-    from ..documents import load_document
-
-    return load_document(path, expect=("design", "specimen")).kind == "specimen"
 
 
 def register(app: typer.Typer) -> None:

@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from .common import PLOT_SUFFIXES, check_finite, check_suffix, console, err_console, print_json, read_db
+from .common import PLOT_SUFFIXES, check_finite, check_ratio, check_suffix, console, err_console, print_json
 
 __all__ = ["register"]
 
@@ -23,13 +23,10 @@ def pairs(
 
     Example:  granular pairs --group 1:2 --chi 0.4
     """
-    from ..errors import InputError
     from ..geometry.pairs import pairs_in_group
 
     if chi is not None:
-        check_finite("χ", chi, positive=True, valid="0 < χ ≤ 1")
-        if not chi <= 1:
-            raise InputError(f"χ = {chi:g} is outside (0, 1]: χ = r/R with r < R")
+        check_ratio(chi)
     found = [p for p in pairs_in_group(group) if chi is None or p.feasible(chi)]
     rows = [p.to_dict() for p in found]
     if json_out:
@@ -207,7 +204,7 @@ def design(
     if output is not None:
         check_suffix("--output", output, (".json",), "a design document")
         check_writable(output, force=force)
-    from ..materials import soft_and_hard
+    from ..materials import read_db, soft_and_hard
 
     soft, hard = (m.name for m in soft_and_hard(soft, hard, read_db(db)))   # unknown or swapped: one line, before writing
     d = make_design(pair, chi, radius_mm=radius, thickness_mm=thickness, strain=strain, soft=soft, hard=hard)

@@ -136,9 +136,8 @@ def stl(
 
     Example:  granular export stl specimen.json -o print/
     """
-    from ..fabrication.stl import print_set
-
     from ..errors import InputError
+    from ..fabrication.stl import check_print_chord_error, print_set
 
     check_finite("--chord-error", chord_error, positive=True, valid="a length in mm, e.g. 0.016")
     check_finite("--spacing", spacing, valid="a gap in mm ≥ 0")
@@ -146,9 +145,7 @@ def stl(
         raise InputError(f"--spacing = {spacing:g} mm; valid: a gap between parts on a plate ≥ 0 mm (default 3)")
     _refuse_a_file(output)                       # before any work: -o print.stl names a file, not a folder
     s = _load(specimen_file)
-    from ..fabrication.tessellation import check_chord_error
-
-    check_chord_error(chord_error, min(p.radius for p in s.parts), "--chord-error")
+    check_print_chord_error(s, chord_error, "--chord-error")        # named by its option, before the work
     ps = print_set(s, chord_error, _parse_tray(tray), spacing)
     names = ps.file_names() + ["manifest.json"]
     summary = {"specimen": str(specimen_file), **ps.summary(), "files": names}

@@ -41,7 +41,7 @@ def make(
     from ..bundle import MakeOptions, build_package
     from ..errors import InputError
 
-    for name, v in (("χ", chi), ("R", radius), ("T", thickness), ("ε", strain), ("--mesh", mesh)):
+    for name, v in (("χ", chi), ("R", radius), ("T", thickness), ("ε", strain)):
         check_finite(name, v)
     check_finite("--mesh", mesh, positive=True, valid="a mesh size in mm, e.g. 1.0 (paper: 0.3)")
     if (width is None) != (height is None):

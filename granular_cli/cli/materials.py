@@ -34,9 +34,9 @@ def _open(db: Optional[Path], *, reading: bool = False):
     """The database of ``--db`` (else the default one, created on first use).  A command that
     only reads (``reading``; and remove) never creates the file a ``--db`` names: a mistyped
     path is refused."""
-    from ..materials import open_db
+    from ..materials import open_db, read_db
 
-    return open_db(db, create=not (reading and db is not None))
+    return read_db(db) if reading else open_db(db)
 
 
 def _fmt(x: Optional[float]) -> str:

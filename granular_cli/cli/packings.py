@@ -6,7 +6,7 @@ from typing import Optional
 
 import typer
 
-from .common import check_finite, console, print_json
+from .common import check_ratio, console, print_json
 
 __all__ = ["register"]
 
@@ -68,9 +68,7 @@ def packings(
             t.add_row(r["pattern"], f"{r['chi']:.10f}", r["ratio"], dens, r["structure"])
         return console().print(t)
 
-    check_finite("χ", chi, positive=True, valid="0 < χ ≤ 1")
-    if not 0 < chi <= 1:
-        raise PatternError(f"χ = {chi:g} is outside (0, 1]: χ = r/R with r < R")
+    check_ratio(chi)
     found = families_at(chi, group)
     if not found:
         from ..geometry import FAMILIES

@@ -10,7 +10,7 @@ from typing import Optional
 
 import typer
 
-from .common import check_finite, check_suffix, console, parse_cells, print_json, read_db
+from .common import check_finite, check_suffix, console, parse_cells, print_json
 
 __all__ = ["register", "MAX_RADIUS_SCATTER"]
 
@@ -75,11 +75,11 @@ def scene(
     from ..documents import MAX_CONTACT_SAMPLES, MAX_FRICTION_PASSES, MIN_STRAIN, SceneResolution, load_document
     from ..errors import InputError
     from ..files import check_writable, write_text
-    from ..materials import soft_and_hard
+    from ..materials import read_db, soft_and_hard
     from ..sim import FIXTURE_MAX_ITERATIONS, FIXTURE_RINGS, scene_from_design, scene_from_specimen
     from ..sim.specimen_scene import FIXTURE_FINE_D_STRAIN, FIXTURE_FINE_RINGS
     from ..sim.effects import derive_effects
-    from ..sim.scene import check_hard_particles, check_hold
+    from ..sim.scene import check_friction, check_hard_particles, check_hold
 
     check_suffix("--output", output, (".json",), "a scene document")
     check_writable(output, force=force)
@@ -95,8 +95,6 @@ def scene(
         step["d_strain"] = d_strain
     if rings is not None and not 2 <= rings <= 40:
         raise InputError(f"--rings = {rings} is outside 2–40")
-    from ..sim.scene import check_friction
-
     for name, v in (("--mu", mu), ("--mu-wall", mu_wall)):
         if v is not None:
             check_friction(v, name)
@@ -108,7 +106,6 @@ def scene(
     if not 0 <= contact_samples <= MAX_CONTACT_SAMPLES:
         raise InputError(f"--contact-samples = {contact_samples} is outside 0–{MAX_CONTACT_SAMPLES}")
     doc = load_document(design_file, expect=("design", "specimen"))
-    mats = read_db(db)
     held = {}                         # --hold, or each scene builder's own default for its kind
     if hold is not None:
         target = strain if strain is not None else (doc.design.strain if doc.kind == "specimen" else doc.strain)
@@ -129,7 +126,7 @@ def scene(
             step.setdefault("d_strain", FIXTURE_FINE_D_STRAIN)
         res = SceneResolution(rings=rings or FIXTURE_RINGS, max_iterations=FIXTURE_MAX_ITERATIONS,
                               friction_passes=friction_passes, contact_samples=contact_samples)
-        sc = scene_from_specimen(doc, *soft_and_hard(doc.soft_material, doc.hard_material, mats),
+        sc = scene_from_specimen(doc, *soft_and_hard(doc.soft_material, doc.hard_material, read_db(db)),
                                  strain=strain, unload=unload, **step, mu=mu,
                                  mu_wall=mu if mu_wall is None else mu_wall, resolution=res,
                                  imperfections=imperfections, seed=seed, hard_particles=hard_particles, **held)
@@ -143,9 +140,11 @@ def scene(
                         f"{sc.resolution.rings} rings, Δε {sc.loading.d_strain:g} -> {output}")
         return None
     design = doc
-    _check_scene_size(design, m1, m2)
+    from ..fabrication.layout import check_unit_cell_size
+
+    check_unit_cell_size(m1, m2, len(design.initial_cell.discs))       # before the scene is built
     rings = rings or 8
-    sc = scene_from_design(design, *soft_and_hard(design.soft_material, design.hard_material, mats),
+    sc = scene_from_design(design, *soft_and_hard(design.soft_material, design.hard_material, read_db(db)),
                            cells=(m1, m2), strain=strain, unload=unload, **step, mu=mu,
                            resolution=SceneResolution(rings=rings, friction_passes=friction_passes,
                                                       contact_samples=contact_samples),
@@ -162,14 +161,6 @@ def scene(
 def _path_text(path) -> str:
     """The strain path's waypoints as the user gave them: "-0.2", "-0.3 → 0"."""
     return " → ".join(f"{e:g}" for e in path)
-
-
-def _check_scene_size(design, m1: int, m2: int) -> None:
-    """A unit cell of --cells M1xM2 holds M1·M2 times the primitive cell's discs: no more than a
-    specimen may (``fabrication.MAX_PARTICLES``), checked before the scene is built."""
-    from ..fabrication.layout import check_unit_cell_size
-
-    check_unit_cell_size(m1, m2, len(design.initial_cell.discs))
 
 
 def _imperfections(doc, radius_scatter: float, position_scatter: float, seed: int):

@@ -51,9 +51,9 @@ def sweep(
     if scheduler is not None and not decks_only:
         check_scheduler(scheduler)
     if db is not None:                    # only read: it must exist (else every case would fail on its own)
-        from ..materials import open_db
+        from ..materials import read_db
 
-        open_db(db, create=False).close()
+        read_db(db).close()
     cases = make_cases(pair, parse_range(chi), strain=strain, engine=engine,
                        thetas=parse_range(theta, "--theta") if theta else None, cells=parse_cells(cells),
                        mesh_mm=mesh, mu=mu)

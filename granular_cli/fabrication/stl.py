@@ -17,12 +17,13 @@ import numpy as np
 from ..documents import Specimen
 from ..errors import InputError
 from .shapes import PartShape, part_polygon, part_shapes
-from .tessellation import DEFAULT_CHORD_ERROR_MM, check_chord_error, circle_polygon, segments_for
+from .tessellation import DEFAULT_CHORD_ERROR_MM, check_chord_error, circle_polygon, max_chord_error, segments_for
 
 __all__ = [
     "DEFAULT_TRAY_MM", "DEFAULT_SPACING_MM", "DEFAULT_MARGIN_MM", "Plate", "PrintSet",
     "prism", "to_stl", "print_set", "layout_plates", "plate_instances", "plate_mesh",
     "assembled_instances", "assembled_mesh", "instances_mesh", "MAX_TRIANGLES", "check_triangle_budget",
+    "check_print_chord_error", "default_chord_error",
 ]
 
 #: Objet Connex 260 class build tray (mm), the printer family of the paper.
@@ -34,6 +35,18 @@ DEFAULT_MARGIN_MM = 5.0
 #: The most triangles a print set may hold (plates and assembly): at 50 bytes each in binary
 #: STL, 1e7 are 500 MB of files; the paper's specimen at the default 16 µm needs about 4e4.
 MAX_TRIANGLES = 10_000_000
+
+
+def check_print_chord_error(specimen: Specimen, chord_error_mm: float, name: str = "chord error") -> float:
+    """``tessellation.check_chord_error`` against the specimen's smallest part: every printed
+    circle keeps at least MIN_PRINT_SEGMENTS facets."""
+    return check_chord_error(chord_error_mm, min(p.radius for p in specimen.parts), name)
+
+
+def default_chord_error(specimen: Specimen) -> float:
+    """The printer's resolution (``DEFAULT_CHORD_ERROR_MM``), or finer where the specimen's smallest
+    discs would otherwise get too few facets."""
+    return min(DEFAULT_CHORD_ERROR_MM, max_chord_error(min(p.radius for p in specimen.parts)))
 
 
 def check_triangle_budget(specimen: Specimen, chord_error_mm: float) -> int:
@@ -305,7 +318,7 @@ def print_set(specimen: Specimen, chord_error_mm: float = DEFAULT_CHORD_ERROR_MM
               tray_mm=DEFAULT_TRAY_MM, spacing_mm: float = DEFAULT_SPACING_MM,
               margin_mm: float = DEFAULT_MARGIN_MM) -> PrintSet:
     """Shapes, template meshes and plate layouts of a specimen (meshes of plates are built on demand)."""
-    check_chord_error(chord_error_mm, min(p.radius for p in specimen.parts))
+    check_print_chord_error(specimen, chord_error_mm)
     check_triangle_budget(specimen, chord_error_mm)
     shapes = part_shapes(specimen, chord_error_mm)
     for s in shapes:

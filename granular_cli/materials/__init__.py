@@ -12,7 +12,7 @@ Layers: ``models`` (pydantic documents), ``laws`` (numpy, no I/O), ``contacts``
 
 from .catalogue import load_catalogue, shipped_contacts, shipped_material, shipped_materials, to_toml
 from .contacts import ContactPair, friction
-from .database import SCHEMA_VERSION, MaterialsDB, default_db_path, get_material, open_db
+from .database import SCHEMA_VERSION, MaterialsDB, default_db_path, get_material, open_db, read_db
 from .laws import (
     cauchy,
     energy,
@@ -53,6 +53,7 @@ __all__ = [
     "shipped_contacts",
     "to_toml",
     "open_db",
+    "read_db",
     "MaterialsDB",
     "get_material",
     "default_db_path",

@@ -28,7 +28,7 @@ from .contacts import ContactPair
 from .models import Material, parse_material
 from .schema import SCHEMA_VERSION, TABLES, create_tables, now_utc, seed
 
-__all__ = ["SCHEMA_VERSION", "ENV_VAR", "default_db_path", "open_db", "MaterialsDB", "get_material"]
+__all__ = ["SCHEMA_VERSION", "ENV_VAR", "default_db_path", "open_db", "read_db", "MaterialsDB", "get_material"]
 
 ENV_VAR = "GRANULAR_DB"
 _BUSY_TIMEOUT_S = 30.0  # long enough for another process's burst of writes
@@ -253,6 +253,13 @@ def open_db(path: str | os.PathLike | None = None, *, catalogue_dir: Path = MATE
         conn.close()
         raise
     return db
+
+
+def read_db(path: str | os.PathLike | None = None) -> MaterialsDB:
+    """``open_db`` for a command that only reads: a database named by ``path`` must exist (only
+    a command that writes to one creates it, e.g. ``materials add``); the default one (``path``
+    None: ``$GRANULAR_DB`` or the user data dir) is created and seeded on first use."""
+    return open_db(path, create=path is None)
 
 
 def get_material(name: str, db: MaterialsDB | None = None) -> Material:

@@ -40,12 +40,12 @@ def _sigma_at(strain: np.ndarray, stress: np.ndarray) -> dict:
 
 
 def _builtin(case: Case, db) -> dict:
-    from ..materials import open_db
+    from ..materials import read_db
     from ..sim.scene import scene_from_design
     from ..sim.simulate import simulate
 
     d = case_design(case)
-    mats = open_db(db, create=db is None)
+    mats = read_db(db)
     scene = scene_from_design(d, mats.get(d.soft_material), mats.get(d.hard_material), cells=case.cells,
                               strain=case.strain, mu=case.mu or 0.0)
     r = simulate(scene)
@@ -59,11 +59,11 @@ def _builtin(case: Case, db) -> dict:
 def _calculix(case: Case, db) -> dict:
     from ..decks import run_unit_cell
     from ..geometry.loading import applied_gradient
-    from ..materials import friction, open_db
+    from ..materials import friction, read_db
     from ..sim.pattern_match import MATCH_TRANSFORMED, pattern_match
 
     d = case_design(case)
-    mats = open_db(db, create=db is None)
+    mats = read_db(db)
     r = run_unit_cell(d, cells=case.cells, mesh_mm=case.mesh_mm, strain=case.strain,
                       mu=friction("particle-particle") if case.mu is None else case.mu, soft=mats.get(d.soft_material),
                       hard=mats.get(d.hard_material))
