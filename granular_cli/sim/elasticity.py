@@ -23,6 +23,17 @@ __all__ = ["SoftElasticity", "elastic_pieces"]
 _NO_SINK = (np.zeros(0, dtype=np.int64), np.zeros(0))     # element_loop's (slots, out): return the blocks
 
 
+def _thirds(E: np.ndarray) -> np.ndarray:
+    """(p, 3q, 3r) as integers for the monomials a^p j^q l^r of ``MooneyRivlinPS._table`` —
+    what the compiled loop takes its powers from (``kernels.element_loop``); the Mooney–Rivlin
+    exponents are whole for a and thirds for j and λ3."""
+    T = np.rint(E * np.array([1.0, 3.0, 3.0])).astype(np.int64)
+    if not (np.allclose(T / np.array([1.0, 3.0, 3.0]), E, rtol=0.0, atol=1e-12)
+            and np.all((T[:, 0] >= 0) & (T[:, 0] <= 2)) and np.all(np.abs(T[:, 1:]) <= 6)):
+        raise ValueError(f"element_loop takes a^p j^q l^r with p in 0..2 and q, r thirds within ±2, not {E.tolist()}")
+    return T
+
+
 class SoftElasticity:
     """Energy piece of the meshed bodies ``bodies`` of ``layout`` (default: every one) in
     ``material``: the soft discs (effect ``soft-hyperelastic``), or with ``name =
@@ -33,6 +44,7 @@ class SoftElasticity:
 
     def __init__(self, layout: Layout, material: MooneyRivlinPS, bodies=None, name: str = "soft-hyperelastic"):
         self.material, self.name = material, name
+        self._thirds = _thirds(material._table[1])       # the loop's integer powers
         self.n_dof = layout.n_dof
         X = layout.reference_points()
         bodies = np.arange(layout.n_soft) if bodies is None else np.asarray(bodies, dtype=np.int64)
@@ -74,7 +86,7 @@ class SoftElasticity:
         c, E = self.material._table
         U0 = 3.0 * (self.material.C10 + self.material.C01)               # U's monomials at F = I
         energy, grad, K, jmin = element_loop(np.ascontiguousarray(x, dtype=float), self.tri, self.dN, self.area, c, E,
-                                             U0, self.material.D1, self._l3, self._l3_lin, order, _L3_TOL, _L3_MAXIT,
+                                             self._thirds, U0, self.material.D1, self._l3, self._l3_lin, order, _L3_TOL, _L3_MAXIT,
                                              self.n_dof, *(_NO_SINK if out is None else (out[1], out[0])))
         if jmin <= 0.0:
             raise FloatingPointError(f"element inverted: det F = {jmin:.3g} ≤ 0")

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Evaluation", "point_dofs", "block_triplets"]
+__all__ = ["Evaluation", "point_dofs", "block_triplets", "group_pattern"]
 
 
 @dataclass(frozen=True)
@@ -32,3 +32,17 @@ def block_triplets(dofs: np.ndarray, K: np.ndarray):
     rows = np.repeat(dofs, d, axis=1).ravel()
     cols = np.tile(dofs, (1, d)).ravel()
     return rows, cols, K.reshape(-1)
+
+
+def group_pattern(points: np.ndarray, used: np.ndarray | None = None):
+    """(rows, cols) of every dof pair within each group of points (k, m) — the Hessian
+    entries a piece's terms on those groups can have (``System``'s pattern hint); ``used``
+    (k, 2m) bool: only those dofs of each group (an empty slot's, or a turn's y, is not)."""
+    dofs = point_dofs(points)
+    d = dofs.shape[1]
+    rows = np.repeat(dofs, d, axis=1)
+    cols = np.tile(dofs, (1, d))
+    if used is None:
+        return rows.ravel(), cols.ravel()
+    keep = (np.repeat(used, d, axis=1) & np.tile(used, (1, d)))
+    return rows[keep], cols[keep]

@@ -48,7 +48,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .evaluation import Evaluation, block_triplets
+from .evaluation import Evaluation, block_triplets, group_pattern
 from .kernels import friction_loop, friction_slip, turn_sweeps
 
 __all__ = ["Friction", "FrictionalContacts", "huber", "perp"]
@@ -184,6 +184,15 @@ class Friction:
         out = x.copy()
         out[:, 0] += delta
         return out
+
+    def hessian_hint(self):
+        """(rows, cols): every Hessian entry the lagged contacts can give until the next anchor
+        (``System``'s pattern hint) — a contact sticks or slips from one trial to the next,
+        and its block comes and goes with it."""
+        c = self.c
+        used = np.concatenate([np.repeat(c.w != 0.0, 2, axis=1),
+                               np.stack([c.v != 0.0, np.zeros_like(c.v, dtype=bool)], axis=-1).reshape(-1, 4)], axis=1)
+        return group_pattern(np.concatenate([c.pts, c.rot], axis=1), used)
 
     def evaluate(self, x: np.ndarray, F_bar: np.ndarray, order: int = 2) -> Evaluation:
         """The compiled loop over the contacts (``kernels.friction_loop``)."""

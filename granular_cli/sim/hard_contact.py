@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from .contact_laws import smooth_penalty
-from .evaluation import Evaluation
+from .evaluation import Evaluation, group_pattern
 from .friction import FrictionalContacts, perp
 from .kernels import pair_loop, sample_pair_loop
 from .layout import Layout
@@ -169,6 +169,15 @@ class NodeCircleContact:
         for name in ("sa", "sb", "sMa", "sMb", "salpha", "sq", "sn", "sreach", "sk"):
             setattr(self, name, getattr(self, name)[keep])
 
+    def hessian_hint(self):
+        """(rows, cols): every Hessian entry the candidates can give until the next refresh
+        (``System``'s pattern hint): a node's or sample's block with its disc."""
+        r, c = group_pattern(np.column_stack([self.p, self.q]))
+        if len(self.sa):
+            rs, cs = group_pattern(np.column_stack([self.sa, self.sb, self.sq]))
+            r, c = np.concatenate([r, rs]), np.concatenate([c, cs])
+        return r, c
+
     def sample_points(self, x: np.ndarray) -> np.ndarray:
         """(k, 2) the current positions of the candidate samples."""
         return np.einsum("kij,kj->ki", self.sMa, x[self.sa]) + np.einsum("kij,kj->ki", self.sMb, x[self.sb])
@@ -241,6 +250,10 @@ class HardHardContact:
         E, grad, hess, dEds, _ = pair_terms(x, self.p, self.q, s, self.reach,
                                             np.full(len(self.p), self.kk), self.width, 2 * len(x), order)
         return Evaluation(E, grad, hess, self.space.virial(dEds, self.n))
+
+    def hessian_hint(self):
+        """(rows, cols): the candidate pairs' blocks (``System``'s pattern hint)."""
+        return group_pattern(np.column_stack([self.p, self.q]))
 
     def frictional_contacts(self, x: np.ndarray, F_bar: np.ndarray) -> FrictionalContacts:
         """Discs p and q (u from q to p, centres d apart): slip t·(Δc_p − Δc_q − Δs) −

@@ -18,8 +18,19 @@ from numba import njit
 __all__ = ["element_loop"]
 
 
-@njit(cache=True, fastmath=False)
-def element_loop(x, tri, dN, area, coef, expo, U0, D1, l3, l3_lin, order, l_tol, l_maxit, n_dof, slots, out):
+@njit(cache=True, error_model="numpy")
+def _powers(c, P):
+    """P[n + 6] = c**n for n = −6 … 6 (integer powers of a cube root, by products)."""
+    P[6] = 1.0
+    ic = 1.0 / c
+    for n in range(1, 7):
+        P[6 + n] = P[5 + n] * c
+        P[6 - n] = P[7 - n] * ic
+
+
+@njit(cache=True, error_model="numpy")
+def element_loop(x, tri, dN, area, coef, expo, thirds, U0, D1, l3, l3_lin, order, l_tol, l_maxit, n_dof, slots,
+                 out):
     """Energy, gradient (n_dof,), element stiffness blocks (m, 36) (order 2; else (0, 36))
     and the smallest det F of the plane-stress Mooney–Rivlin triangles.
 
@@ -28,13 +39,18 @@ def element_loop(x, tri, dN, area, coef, expo, U0, D1, l3, l3_lin, order, l_tol,
     blocks would add it, and no blocks are returned ((0, 36)); empty slots: the blocks.
 
     x (n_points, 2); tri (m, 3); dN (m, 3, 2); area (m,); coef (k,), expo (k, 3): the
-    monomials c a^p j^q l^r of U, U0 their value at F = I (3 (C10 + C01)); D1 (1/MPa); l3 (m,): λ3 of the last evaluation,
+    monomials c a^p j^q l^r of U, U0 their value at F = I (3 (C10 + C01)); thirds (k, 3) int:
+    (p, 3q, 3r) — a^p is an integer power, j^q and l^r integer powers (|3q|, |3r| ≤ 6) of the
+    cube roots of j and λ3, so a monomial costs a few products instead of an exp, and the
+    λ3 Newton runs on s = λ3^(1/3) with no transcendental call at all (sixteenth session:
+    two cube roots per triangle instead of three logs and four exps per Newton iteration).
+    D1 (1/MPa); l3 (m,): λ3 of the last evaluation,
     overwritten with the new λ3; l3_lin (m, 4): that evaluation's (a, j, ∂λ3/∂a, ∂λ3/∂j)
     (a ≤ 0: none yet), overwritten too.  The λ3 Newton starts from the last λ3 moved along
     its derivatives (implicit function theorem on ∂U/∂λ3 = 0) — error second order in the
     change of (a, j) — and stops on a residual below l_tol or a step below 1e-10 λ3 (the
     error after it is of the order of its square): one or two iterations instead of three
-    or four, the bulk of the loop's cost.  On an inverted element (det F ≤ 0) the loop
+    or four.  On an inverted element (det F ≤ 0) the loop
     stops and returns that det F as the smallest; the caller raises."""
     m = tri.shape[0]
     nk = coef.shape[0]
@@ -46,8 +62,13 @@ def element_loop(x, tri, dN, area, coef, expo, U0, D1, l3, l3_lin, order, l_tol,
     jmin = np.inf
     F = np.empty(4)
     cof = np.empty(4)
-    mono = np.empty(nk)
+    base = np.empty(nk)                        # c a^p j^q of each monomial, this element
+    PJ = np.empty(13)
+    PS = np.empty(13)
     A = np.empty((4, 4))
+    R = np.empty((6, 4))
+    s_floor = 0.1 ** (1.0 / 3.0)               # λ3 kept above a tenth of its last value, else halved
+    s_half = 0.5 ** (1.0 / 3.0)
     for e in range(m):
         # F_ij = Σ_a x_ai ∂N_a/∂X_j, flattened row-major
         for q in range(4):
@@ -63,8 +84,12 @@ def element_loop(x, tri, dN, area, coef, expo, U0, D1, l3, l3_lin, order, l_tol,
             jmin = jj
         if jj <= 0.0:
             return energy, grad, K, jmin
-        # λ3: Newton on ∂U/∂l = 0 from the last λ3
-        la, lj = np.log(aa), np.log(jj)
+        _powers(np.cbrt(jj), PJ)
+        for k in range(nk):
+            b = coef[k] * PJ[6 + thirds[k, 1]]
+            for _ in range(thirds[k, 0]):
+                b *= aa
+            base[k] = b
         # the start: the last λ3 moved along its linearisation, if the volume ratio j·λ3 it
         # gives is within 2× of 1 (U's bulk term keeps it near 1); else λ3 = 1/j (j λ3 = 1) —
         # a λ3 left by a nearly flat element of a rejected trial (≈ 1e18) is never a start
@@ -73,39 +98,35 @@ def element_loop(x, tri, dN, area, coef, expo, U0, D1, l3, l3_lin, order, l_tol,
             l = l + l3_lin[e, 2] * (aa - l3_lin[e, 0]) + l3_lin[e, 3] * (jj - l3_lin[e, 1])
         if not 0.5 < jj * l < 2.0:
             l = 1.0 / jj
-        l_at = -1.0                            # the λ3 at which mono holds the monomials
+        # λ3: Newton on ∂U/∂l = 0 in s = l^(1/3) (dl = 3 s² ds: the same first-order step)
+        s = np.cbrt(l)
         for _ in range(l_maxit):
-            ll = np.log(l)
+            _powers(s, PS)
+            l = s * s * s
             sr = srr = 0.0
             for k in range(nk):
                 r = expo[k, 2]
-                t = coef[k] * np.exp(expo[k, 0] * la + expo[k, 1] * lj + r * ll)
-                mono[k] = t
+                t = base[k] * PS[6 + thirds[k, 2]]
                 sr += r * t
                 srr += r * (r - 1.0) * t
-            l_at = l
             il = 1.0 / l
             g = k2 * (jj * l - 1.0) * jj + sr * il
             h = k2 * jj * jj + srr * il * il
-            step = g / h
-            l_new = l - step
-            l = l_new if l_new > 0.1 * l else 0.5 * l
-            if abs(g) < l_tol or abs(step) < 1e-10 * l:
+            ds = g / (h * 3.0 * s * s)
+            s_new = s - ds
+            s = s_new if s_new > s_floor * s else s_half * s
+            if abs(g) < l_tol or abs(ds) < (1e-10 / 3.0) * s:
                 break
+        _powers(s, PS)
+        l = s * s * s
         l3[e] = l
-        # U and its derivatives in (a, j, l)
-        # the monomials at the final λ3: from the last Newton evaluation when the last step
-        # was below 1e-8 λ3 (m_k (λ/λ_at)^r to first order: the error, r² δ²/2, is below
-        # an ulp), else afresh
-        rel = (l - l_at) / l_at
-        fresh = abs(rel) >= 1e-8
-        ll = np.log(l) if fresh else 0.0
+        # U and its derivatives in (a, j, l), the monomials at the final λ3
         ia, ij, il = 1.0 / aa, 1.0 / jj, 1.0 / l
         U = -U0
         sp = sq = spp = spq = sqq = spr = sqr = srr = 0.0      # Σ_k (exponent products) m_k
         for k in range(nk):
             p_, q_, r_ = expo[k, 0], expo[k, 1], expo[k, 2]
-            mk = coef[k] * np.exp(p_ * la + q_ * lj + r_ * ll) if fresh else mono[k] * (1.0 + r_ * rel)
+            mk = base[k] * PS[6 + thirds[k, 2]]
             U += mk
             sp += p_ * mk
             sq += q_ * mk
@@ -115,10 +136,10 @@ def element_loop(x, tri, dN, area, coef, expo, U0, D1, l3, l3_lin, order, l_tol,
             spr += p_ * r_ * mk
             sqr += q_ * r_ * mk
             srr += r_ * (r_ - 1.0) * mk
-        s = jj * l - 1.0
-        U += s * s / D1
+        sv = jj * l - 1.0
+        U += sv * sv / D1
         ga = sp * ia
-        gj = sq * ij + k2 * s * l
+        gj = sq * ij + k2 * sv * l
         # ∂λ3/∂(a, j) = −(U_al, U_jl)/U_ll at the new λ3: the next evaluation's start
         Hal = spr * ia * il
         Hjl = sqr * ij * il + k2 * (2.0 * jj * l - 1.0)
@@ -154,20 +175,20 @@ def element_loop(x, tri, dN, area, coef, expo, U0, D1, l3, l3_lin, order, l_tol,
         A[3, 0] += gj
         A[1, 2] -= gj
         A[2, 1] -= gj
-        # K_(2a+i)(2b+k) = A_e Σ_jl ∂N_a/∂X_j 𝔸_(2i+j)(2k+l) ∂N_b/∂X_l
+        # K_(2a+i)(2b+k) = A_e Σ_jl ∂N_a/∂X_j 𝔸_(2i+j)(2k+l) ∂N_b/∂X_l, by R_(2a+i)(2k+l) =
+        # A_e Σ_j ∂N_a/∂X_j 𝔸_(2i+j)(2k+l) first (48 products and 72 instead of 144)
         for a in range(3):
             for i in range(2):
-                row = 2 * a + i
-                for b in range(3):
-                    for kk in range(2):
-                        v = 0.0
-                        for j in range(2):
-                            for l_ in range(2):
-                                v += dN[e, a, j] * A[2 * i + j, 2 * kk + l_] * dN[e, b, l_]
-                        if fused:
-                            out[slots[36 * e + 6 * row + 2 * b + kk]] += area[e] * v
-                        else:
-                            K[e, 6 * row + 2 * b + kk] = area[e] * v
+                for c in range(4):
+                    R[2 * a + i, c] = area[e] * (dN[e, a, 0] * A[2 * i, c] + dN[e, a, 1] * A[2 * i + 1, c])
+        for row in range(6):
+            for b in range(3):
+                for kk in range(2):
+                    v = R[row, 2 * kk] * dN[e, b, 0] + R[row, 2 * kk + 1] * dN[e, b, 1]
+                    if fused:
+                        out[slots[36 * e + 6 * row + 2 * b + kk]] += v
+                    else:
+                        K[e, 6 * row + 2 * b + kk] = v
     return energy, grad, K, jmin
 
 
@@ -707,8 +728,9 @@ def friction_slip(x, x0, pts, w, rot, v, t, ds):
 @njit(cache=True)
 def friction_loop(x, x0, pts, w, rot, v, t, ds, scale, eps, order, n_dof):
     """friction.Friction.evaluate, one contact at a time: the work Σ scale_k H_ε(u_k) (Huber),
-    its gradient (n_dof,), the Hessian triplets of the sticking contacts (|u| ≤ ε; 8 × 8
-    dofs each: x, y of the three translating points, x of the two turns) and the friction
+    its gradient (n_dof,), the Hessian triplets of the sticking contacts (|u| ≤ ε; up to 8 × 8
+    dofs each: x, y of the three translating points, x of the two turns; the dofs a contact
+    does not move — an empty slot's — give no entry) and the friction
     forces f_k = scale_k H_ε'(u_k)."""
     k = pts.shape[0]
     u = friction_slip(x, x0, pts, w, rot, v, t, ds)
@@ -750,9 +772,13 @@ def friction_loop(x, x0, pts, w, rot, v, t, ds, scale, eps, order, n_dof):
         if order >= 2 and stick:
             s2 = scale[c] / eps
             for q1 in range(8):
+                if du[q1] == 0.0:           # an empty slot (or a component t does not have): no entry
+                    continue
                 for q2 in range(8):
+                    if du[q2] == 0.0:
+                        continue
                     rows[m] = dofs[q1]
                     cols[m] = dofs[q2]
                     vals[m] = s2 * du[q1] * du[q2]
                     m += 1
-    return energy, grad, rows, cols, vals, f
+    return energy, grad, rows[:m], cols[:m], vals[:m], f

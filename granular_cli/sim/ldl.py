@@ -101,14 +101,50 @@ def _analyse(Ap, Ai, Gp, Gi, perm, pinv):
     Lp = np.zeros(n + 1, dtype=np.int64)
     for i in range(n):
         Lp[i + 1] = Lp[i] + lnz[i]
-    return Cp, Ci[:k].copy(), dest, parent, Lp
+    # the rows of L: row b's columns (the reach of A's row b in the tree) in the topological
+    # order the up-looking solve needs (each path up the tree stacked in reverse, Davis's
+    # ereach), and each entry's slot in its column's storage (columns fill in row order) —
+    # so the numeric factorisation walks no tree
+    Rp = np.zeros(n + 1, dtype=np.int64)
+    Ri = np.empty(Lp[n], dtype=np.int32)
+    Rs = np.empty(Lp[n], dtype=np.int64)
+    Li = np.empty(Lp[n], dtype=np.int32)
+    nxt = Lp[:n].copy()
+    stack = np.empty(n, dtype=np.int32)
+    t = 0
+    for b in range(n):
+        mark = -1 - b                       # the first pass's marks are ≥ 0
+        flag[b] = mark
+        top = n
+        for p in range(Cp[b], Cp[b + 1]):
+            i = Ci[p]
+            length = 0
+            while flag[i] != mark:
+                stack[length] = i
+                length += 1
+                flag[i] = mark
+                i = parent[i]
+            while length > 0:
+                top -= 1
+                length -= 1
+                stack[top] = stack[length]
+        for q in range(top, n):
+            i = stack[q]
+            Ri[t] = i
+            Rs[t] = nxt[i]
+            Li[nxt[i]] = b
+            nxt[i] += 1
+            t += 1
+        Rp[b + 1] = t
+    return Cp, Ci[:k].copy(), dest, parent, Lp, Rp, Ri, Rs, Li
 
 
 @njit(cache=True, error_model="numpy")
-def _numeric(Cp, Ci, dest, data, parent, Lp, Li, Lx, Dinv):
-    """L (unit block lower, (nnz, 4) row-major blocks in Lp/Li/Lx) and D⁻¹ ((n, 4)) of the
-    permuted matrix, in place.  Returns −1, or the first point whose pivot block is
-    singular or not finite."""
+def _numeric(Cp, Ci, dest, data, Rp, Ri, Rs, Lp, Li, Lx, Dinv):
+    """L (unit block lower, (nnz, 4) row-major blocks in Lp/Li/Lx; Li given by ``_analyse``)
+    and D⁻¹ ((n, 4)) of the permuted matrix, in place, row by row: row k of L is one sparse
+    triangular solve over its columns Ri[Rp[k]:Rp[k + 1]] (in topological order), each entry
+    written at its slot Rs.  Returns −1, or the first point whose pivot block is singular or not finite."""
     n = Cp.shape[0] - 1
     Cx = np.zeros((Ci.shape[0], 4))
     for s in range(data.shape[0]):
@@ -116,35 +152,19 @@ def _numeric(Cp, Ci, dest, data, parent, Lp, Li, Lx, Dinv):
         if d >= 0:
             Cx[d // 4, d % 4] = data[s]
     Y = np.zeros((n, 4))
-    flag = np.empty(n, dtype=np.int32)
-    pattern = np.empty(n, dtype=np.int32)
-    lnz = np.zeros(n, dtype=np.int64)
     for k in range(n):
-        top = n
-        flag[k] = k
         for p in range(Cp[k], Cp[k + 1]):
             i = Ci[p]
             for q in range(4):
                 Y[i, q] += Cx[p, q]
-            length = 0
-            while flag[i] != k:             # the path from i up the tree, stacked in reverse
-                pattern[length] = i
-                length += 1
-                flag[i] = k
-                i = parent[i]
-            while length > 0:
-                top -= 1
-                length -= 1
-                pattern[top] = pattern[length]
         d0, d1, d2, d3 = Y[k, 0], Y[k, 1], Y[k, 2], Y[k, 3]
         Y[k, 0] = Y[k, 1] = Y[k, 2] = Y[k, 3] = 0.0
-        for t in range(top, n):             # row k of L: z_i = D_i L_kiᵀ, solved in order
-            i = pattern[t]
+        for t in range(Rp[k], Rp[k + 1]):   # row k of L: z_i = D_i L_kiᵀ, solved in order
+            i = Ri[t]
             z0, z1, z2, z3 = Y[i, 0], Y[i, 1], Y[i, 2], Y[i, 3]
             Y[i, 0] = Y[i, 1] = Y[i, 2] = Y[i, 3] = 0.0
-            p0 = Lp[i]
-            p1 = p0 + lnz[i]
-            for p in range(p0, p1):         # z_j −= L_ji z_i
+            p1 = Rs[t]
+            for p in range(Lp[i], p1):      # z_j −= L_ji z_i over column i's rows above k
                 j = Li[p]
                 l0, l1, l2, l3 = Lx[p, 0], Lx[p, 1], Lx[p, 2], Lx[p, 3]
                 Y[j, 0] -= l0 * z0 + l1 * z2
@@ -160,9 +180,7 @@ def _numeric(Cp, Ci, dest, data, parent, Lp, Li, Lx, Dinv):
             d1 -= m0 * z1 + m1 * z3
             d2 -= m2 * z0 + m3 * z2
             d3 -= m2 * z1 + m3 * z3
-            Li[p1] = k
             Lx[p1, 0], Lx[p1, 1], Lx[p1, 2], Lx[p1, 3] = m0, m1, m2, m3
-            lnz[i] += 1
         det = d0 * d3 - d1 * d2
         if det == 0.0 or not np.isfinite(det):
             return k
@@ -237,20 +255,20 @@ class BlockLDL:
         fresh = reorder or self.perm is None
         if fresh:
             self.order(Gp, Gi)
-        Cp, Ci, dest, parent, Lp = _analyse(indptr, indices, Gp, Gi, self.perm, self.pinv)
-        self._sym = (Cp, Ci, dest, parent, Lp)
+        Cp, Ci, dest, parent, Lp, Rp, Ri, Rs, Li = _analyse(indptr, indices, Gp, Gi, self.perm, self.pinv)
+        self._sym = (Cp, Ci, dest, Rp, Ri, Rs, Lp)
         self.fill = int(Lp[-1])
         if fresh:
             self.ordered_fill = self.fill
-        self._L = (np.empty(self.fill, dtype=np.int32), np.empty((self.fill, 4)), np.empty((self.n_pts, 4)))
+        self._L = (Li, np.empty((self.fill, 4)), np.empty((self.n_pts, 4)))
         self._factored = False
 
     def factor(self, data: np.ndarray) -> bool:
-        Cp, Ci, dest, parent, Lp = self._sym
+        Cp, Ci, dest, Rp, Ri, Rs, Lp = self._sym
         if data.shape[0] != dest.shape[0]:
             raise ValueError(f"BlockLDL.factor: {data.shape[0]} values for a pattern of {dest.shape[0]}")
         Li, Lx, Dinv = self._L
-        self._factored = _numeric(Cp, Ci, dest, data, parent, Lp, Li, Lx, Dinv) < 0
+        self._factored = _numeric(Cp, Ci, dest, data, Rp, Ri, Rs, Lp, Li, Lx, Dinv) < 0
         return self._factored
 
     def solve(self, b: np.ndarray) -> np.ndarray:
@@ -259,4 +277,4 @@ class BlockLDL:
         if not self._factored:
             raise RuntimeError("BlockLDL.solve: no factor (analyse and factor first)")
         Li, Lx, Dinv = self._L
-        return _solve(self._sym[4], Li, Lx, Dinv, self.perm, b)
+        return _solve(self._sym[6], Li, Lx, Dinv, self.perm, b)

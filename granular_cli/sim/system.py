@@ -58,6 +58,7 @@ class System:
     _x_ref: np.ndarray | None = field(default=None, repr=False)
     _base: "_HessianPattern | None" = field(default=None, repr=False)     # the fixed triplets' pattern
     _pattern: "_HessianPattern | None" = field(default=None, repr=False)  # this increment's (grown by contacts)
+    _hint_due: bool = field(default=True, repr=False)   # the pieces' hints are not yet in the pattern
 
     def refresh(self, x: np.ndarray) -> None:
         """Rebuild contact candidate lists at positions x (n_points, 2), once per increment."""
@@ -66,6 +67,7 @@ class System:
             if hasattr(p, "refresh"):
                 p.refresh(x, self.F_bar)
         self._x_ref = np.array(x, dtype=float, copy=True)
+        self._hint_due = True                            # new candidates: their entries join the pattern
         self.timings[self.space.name] += time.perf_counter() - t0
 
     def anchor(self, x_start: np.ndarray, F_start: np.ndarray, at_rest: bool = False) -> None:
@@ -76,7 +78,7 @@ class System:
         ``at_rest``: x_start is the scene's stress-free start (no increment solved yet),
         whose contacts are tangent and carry no normal force.  Once per increment, before
         the lists are rebuilt for it; the Hessian's pattern starts again from the fixed one."""
-        self._pattern = None
+        self._pattern, self._hint_due = None, True
         for p in self.pieces:
             if hasattr(p, "anchor"):
                 t0 = time.perf_counter()
@@ -132,7 +134,7 @@ class System:
                 or not all(getattr(self.pieces[i], "accumulates", False) for i in fixed)
                 or any(getattr(self.pieces[i], "_rows", None) is not k for i, k in zip(fixed, base.key))):
             return None, None, None
-        pat = self._pattern if self._pattern is not None else base
+        pat = self._current()
         data = np.zeros(len(pat.indices))
         sink, off = {}, 0
         for i, n in zip(fixed, base.counts):
@@ -160,7 +162,7 @@ class System:
             assert data_in is None, "fixed values were added on a pattern of other pieces"
             base = self._base = _HessianPattern.of_triplets(key, rows, cols, n, tuple(len(t[0]) for t in fixed))
             self._pattern = None
-        pat = self._pattern if self._pattern is not None else base
+        pat = pat_in if data_in is not None else self._current()
         dr, dc, dv = (_stack([t[k] for t in dynamic], dtype) for k, dtype in ((0, np.int64), (1, np.int64), (2, float)))
         if data_in is None:
             fv, slots, data = _stack([t[2] for t in fixed], float), pat.fixed_slots, np.zeros(len(pat.indices))
@@ -183,6 +185,28 @@ class System:
         H = sp.csc_matrix((data, pat.indices, pat.indptr), shape=(n, n))
         H.has_sorted_indices = True
         return H
+
+    def _current(self) -> "_HessianPattern":
+        """The increment's pattern, with the entries the pieces' ``hessian_hint`` names added
+        once after every anchor and refresh: the friction's lagged contacts and the contact
+        candidates' blocks, which come and go as contacts press, open, stick and slip.  Without
+        the hint each new one grew the pattern and redid the factor's symbolic work: 425 times in
+        the defaults' 804 iterations (seed 0), 128 in 781 with it (sixteenth session).  Soft–soft
+        contacts still grow it as a node slides onto another segment: a hint of the segments
+        near each candidate node doubled L's fill (60 000 blocks against 30 000) and the
+        factorisations' time with it, so it was not kept."""
+        pat = self._pattern if self._pattern is not None else self._base
+        if self._hint_due:
+            self._hint_due = False
+            hints = [p.hessian_hint() for p in self.pieces if hasattr(p, "hessian_hint")]
+            if hints:
+                rows, cols = (np.concatenate([h[k] for h in hints]).astype(np.int64, copy=False) for k in (0, 1))
+                _, missing = csc_scatter(pat.indptr, pat.indices, pat.fixed_slots[:0], np.zeros(0), rows, cols,
+                                         np.zeros(len(rows)), np.zeros(len(pat.indices)))
+                if len(missing):
+                    pat = pat.grown(rows[missing], cols[missing], self.layout.n_dof)[0]
+            self._pattern = pat
+        return pat
 
     def relax_turns(self, xflat: np.ndarray) -> np.ndarray | None:
         """The positions (n_dof,) with the hard discs' turns at the friction work's minimum

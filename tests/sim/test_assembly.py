@@ -74,3 +74,46 @@ def test_the_fused_path_is_taken_once_the_pattern_exists():
     sink, pat, data = system._sink()
     assert list(sink) == [0] and pat is system._base and data.shape == pat.indices.shape
     assert sink[0][1].shape == (system.pieces[0].tri.shape[0] * 36,)
+
+
+def _entries(rows, cols, n: int) -> set:
+    return set((np.asarray(rows, dtype=np.int64) * n + np.asarray(cols, dtype=np.int64)).tolist())
+
+
+@pytest.mark.parametrize("samples", [0, 2])
+def test_the_pieces_hints_hold_every_entry_they_give_until_the_next_refresh(samples):
+    """``hessian_hint`` (friction, soft–hard and hard–hard contact): every Hessian entry the
+    piece gives at states within the candidate lists' Verlet bound of the refresh — contacts
+    pressing and opening, sticking and slipping, discs turning — is in its hint, so the
+    increment's pattern (``System._current``) does not grow for them; and the entries given
+    are many, so the check has something to fail on."""
+    spec = make_specimen(make_design(), (2, 2))
+    scene = scene_from_specimen(spec, DM60, VERO, strain=-0.1, mu=0.1, mu_wall=0.1,
+                                resolution=SceneResolution(rings=3, contact_samples=samples))
+    system, x = build_system(scene)
+    L = system.layout
+    N, n = L.n_dof, L.n_geometric
+    F = np.array([[1.0, 0.0], [0.0, 0.95]])
+    system.F_bar = F
+    xs = x.copy()
+    xs[:n] = x[:n] @ F.T
+    system.refresh(xs)
+    system.anchor(xs, F)                            # friction lags the contacts pressing at xs
+    hinted = [p for p in system.pieces if hasattr(p, "hessian_hint")]
+    assert {type(p).__name__ for p in hinted} == {"Friction", "NodeCircleContact", "HardHardContact"}
+    hints = [_entries(*p.hessian_hint(), N) for p in hinted]
+    bound = 0.5 * min(p.margin for p in system.pieces if hasattr(p, "margin")) / np.sqrt(2.0)
+    rng = np.random.default_rng(1)
+    given = {type(p).__name__: 0 for p in hinted}
+    for scale in (0.0, 0.3, 0.9):
+        y = xs.copy()
+        y[:n] += scale * bound * rng.uniform(-1.0, 1.0, size=(n, 2))      # within the Verlet bound
+        y[L.rotation_points(), 0] += scale * 0.05 * rng.standard_normal(L.n_hard)   # turns move no contact
+        for p, hint in zip(hinted, hints):
+            h = p.evaluate(y, F, 2).hess
+            if h is None:
+                continue
+            got = _entries(h[0], h[1], N)
+            assert got <= hint, f"{type(p).__name__}: {len(got - hint)} entries outside its hint"
+            given[type(p).__name__] += len(got)
+    assert given["Friction"] > 100 and given["NodeCircleContact"] > 100, given
