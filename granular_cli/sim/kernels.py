@@ -782,3 +782,118 @@ def friction_loop(x, x0, pts, w, rot, v, t, ds, scale, eps, order, n_dof):
                     vals[m] = s2 * du[q1] * du[q2]
                     m += 1
     return energy, grad, rows[:m], cols[:m], vals[:m], f
+
+
+@njit(cache=True)
+def segment_contact_loop(x, rows_p, shift, bn, rows_j, rows_k, depth, width, n_dof, order):
+    """soft_contact.NodeSegmentContact.evaluate, one candidate row at a time (its numpy form,
+    ``reference_evaluate``, is the reference): the nearest boundary point of the target
+    (``nearest_boundary_point``), and for the rows in contact (inside, less than ``depth``
+    from the boundary) the gap g — (q − a)·ν on a segment, −|q − v| at a vertex — its
+    gradient over (p, a, b), its exact curvature (order 2) and the penalty's energy.
+
+    Returns energy, gradient (n_dof,), the Hessian triplets (36 per contact, in the order of
+    ``evaluation.block_triplets``: e'' ∇g⊗∇g + e' ∇²g), ∂E/∂s (m, 2) and the indices (m,) of
+    the rows in contact."""
+    inside, q, ia, ib, t, dist = nearest_boundary_point(x, rows_p, shift, bn, rows_j)
+    R = rows_p.shape[0]
+    m = 0
+    for r in range(R):
+        if inside[r] and dist[r] < depth:
+            m += 1
+    act = np.empty(m, dtype=np.int64)
+    m = 0
+    for r in range(R):
+        if inside[r] and dist[r] < depth:
+            act[m] = r
+            m += 1
+    grad = np.zeros(n_dof)
+    nh = 36 * m if order >= 2 else 0
+    hr = np.empty(nh, dtype=np.int64)
+    hc = np.empty(nh, dtype=np.int64)
+    hv = np.empty(nh)
+    dEds = np.empty((m, 2))
+    dg = np.empty(6)
+    H = np.zeros((6, 6))
+    dofs = np.empty(6, dtype=np.int64)
+    energy = 0.0
+    for c in range(m):
+        r = act[c]
+        qx, qy = q[r, 0], q[r, 1]
+        a, b = ia[r], ib[r]
+        ax, ay, bx, by = x[a, 0], x[a, 1], x[b, 0], x[b, 1]
+        for i in range(6):
+            dg[i] = 0.0
+            for j in range(6):
+                H[i, j] = 0.0
+        if 0.0 < t[r] < 1.0:
+            # on a segment: g = w·ν, w = q − a, e = b − a, ν = (e_y, −e_x)/l; γ = ∂g/∂e
+            ex, ey = bx - ax, by - ay
+            l = np.sqrt(ex * ex + ey * ey)
+            nx, ny = ey / l, -ex / l
+            wx, wy = qx - ax, qy - ay
+            g = wx * nx + wy * ny
+            gx = -wy / l - g / (l * l) * ex
+            gy = wx / l - g / (l * l) * ey
+            dg[0], dg[1] = nx, ny
+            dg[2], dg[3] = -nx - gx, -ny - gy
+            dg[4], dg[5] = gx, gy
+            if order >= 2:
+                hx, hy = ex / l, ey / l
+                # Mwe = (J − ν⊗ê)/l, Mee = −(γ⊗ê + ê⊗γ)/l − g (I − ê⊗ê)/l²  (J = [[0, 1], [−1, 0]])
+                mwe00, mwe01 = (0.0 - nx * hx) / l, (1.0 - nx * hy) / l
+                mwe10, mwe11 = (-1.0 - ny * hx) / l, (0.0 - ny * hy) / l
+                s = g / (l * l)
+                mee00 = -(2.0 * gx * hx) / l - s * (1.0 - hx * hx)
+                mee01 = -(gx * hy + hx * gy) / l - s * (0.0 - hx * hy)
+                mee11 = -(2.0 * gy * hy) / l - s * (1.0 - hy * hy)
+                # H over (p, a, b) = Tᵀ [[0, Mwe], [Mweᵀ, Mee]] T with w = p − a, e = b − a:
+                # ∂/∂p = ∂/∂w, ∂/∂b = ∂/∂e, ∂/∂a = −∂/∂w − ∂/∂e
+                Mwe = ((mwe00, mwe01), (mwe10, mwe11))
+                Mee = ((mee00, mee01), (mee01, mee11))
+                for i in range(2):
+                    for j in range(2):
+                        ww, we, ew, ee = 0.0, Mwe[i][j], Mwe[j][i], Mee[i][j]
+                        # blocks (P, A, B) from (w, e): P = w, B = e, A = −w − e
+                        H[i, j] = ww
+                        H[i, 4 + j] = we
+                        H[4 + i, j] = ew
+                        H[4 + i, 4 + j] = ee
+                        H[i, 2 + j] = -ww - we
+                        H[2 + i, j] = -ww - ew
+                        H[4 + i, 2 + j] = -ew - ee
+                        H[2 + i, 4 + j] = -we - ee
+                        H[2 + i, 2 + j] = ww + we + ew + ee
+        else:
+            # at a vertex v (a for t ≤ 0, b for t ≥ 1): g = −|q − v|
+            col = 2 if t[r] <= 0.0 else 4
+            vx, vy = (ax, ay) if col == 2 else (bx, by)
+            dx, dy = qx - vx, qy - vy
+            dl = max(np.sqrt(dx * dx + dy * dy), 1e-300)
+            ux, uy = dx / dl, dy / dl
+            g = -dl
+            dg[0], dg[1] = -ux, -uy
+            dg[col], dg[col + 1] = ux, uy
+            if order >= 2:
+                Hd = ((-(1.0 - ux * ux) / dl, ux * uy / dl), (uy * ux / dl, -(1.0 - uy * uy) / dl))
+                for i in range(2):
+                    for j in range(2):
+                        H[i, j] = Hd[i][j]
+                        H[col + i, col + j] = Hd[i][j]
+                        H[i, col + j] = -Hd[i][j]
+                        H[col + i, j] = -Hd[i][j]
+        e, de, d2e = _smooth_penalty(g, rows_k[r], width)
+        energy += e
+        p = rows_p[r]
+        dofs[0], dofs[1], dofs[2], dofs[3], dofs[4], dofs[5] = 2 * p, 2 * p + 1, 2 * a, 2 * a + 1, 2 * b, 2 * b + 1
+        for i in range(6):
+            grad[dofs[i]] += de * dg[i]
+        dEds[c, 0], dEds[c, 1] = -de * dg[0], -de * dg[1]          # q = x_p − s
+        if order >= 2:
+            for i in range(6):
+                for j in range(6):
+                    k = 36 * c + 6 * i + j
+                    hr[k] = dofs[i]
+                    hc[k] = dofs[j]
+                    hv[k] = d2e * dg[i] * dg[j] + de * H[i, j]
+    return energy, grad, hr, hc, hv, dEds, act

@@ -20,7 +20,7 @@ import numpy as np
 from .contact_laws import smooth_penalty
 from .evaluation import Evaluation, block_triplets, point_dofs
 from .friction import FrictionalContacts
-from .kernels import nearest_boundary_point
+from .kernels import nearest_boundary_point, segment_contact_loop
 from .layout import Layout
 from .space import PeriodicCell
 
@@ -90,6 +90,20 @@ class NodeSegmentContact:
                                         [], n)
 
     def evaluate(self, x: np.ndarray, F_bar: np.ndarray, order: int = 2) -> Evaluation:
+        """The compiled loop over the candidate rows (``kernels.segment_contact_loop``)."""
+        n_dof = 2 * len(x)
+        if len(self.rows_p) == 0:
+            return Evaluation(0.0, np.zeros(n_dof), None, np.zeros((2, 2)))
+        s = self.space.shifts(F_bar, self.rows_n)
+        E, grad, hr, hc, hv, dEds, act = segment_contact_loop(
+            np.ascontiguousarray(x, dtype=float), self.rows_p, np.ascontiguousarray(s, dtype=float), self.bn,
+            self.rows_j, np.ascontiguousarray(self.rows_k, dtype=float), float(self.depth), float(self.width), n_dof,
+            order)
+        hess = (hr, hc, hv) if order >= 2 and len(act) else None
+        return Evaluation(float(E), grad, hess, self.space.virial(dEds, self.rows_n[act]) if len(act) else np.zeros((2, 2)))
+
+    def reference_evaluate(self, x: np.ndarray, F_bar: np.ndarray, order: int = 2) -> Evaluation:
+        """``evaluate`` with numpy over all rows at once: the compiled loop's reference."""
         n_dof = 2 * len(x)
         grad = np.zeros(n_dof)
         if len(self.rows_p) == 0:

@@ -4,7 +4,7 @@ virial is ∂W/∂F̄; the disc mesh is conforming."""
 import numpy as np
 import pytest
 import scipy.sparse as sp
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from granular_cli.documents import SceneResolution
@@ -477,3 +477,29 @@ def test_hessian_assembly_on_the_increments_growing_pattern_is_the_triplet_sum(s
     system.pinned = pinned
     H4 = system._assemble([(True, fixed), (False, second)])
     np.testing.assert_allclose(H4.toarray(), expected(fixed, second), rtol=1e-12, atol=1e-12)
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 10_000), noise=st.sampled_from([0.0, 0.01, 0.05]), order=st.sampled_from([1, 2]))
+@example(seed=1, noise=0.05, order=2)                # three nodes nearest a vertex (measured): both branches
+@example(seed=1, noise=0.05, order=1)
+def test_compiled_soft_contact_loop_is_the_numpy_model(seed, noise, order):
+    """NodeSegmentContact.evaluate (kernels.segment_contact_loop) against its numpy form
+    (reference_evaluate) on crowded, jiggled states — nodes on segments and at vertices —
+    energy, gradient, Hessian and virial to 1e-12 relative (the same arithmetic in another
+    order; only rounding separates them); and contacts were there to compare."""
+    system, x, F = _crowded_state()
+    sc = next(p for p in system.pieces if type(p).__name__ == "NodeSegmentContact")
+    x = x + noise * np.random.default_rng(seed).standard_normal(x.shape)
+    a, b = sc.evaluate(x, F, order), sc.reference_evaluate(x, F, order)
+    assert b.energy > 0.0
+    assert a.energy == pytest.approx(b.energy, rel=1e-12)
+    np.testing.assert_allclose(a.grad, b.grad, rtol=0.0, atol=1e-12 * np.abs(b.grad).max())
+    np.testing.assert_allclose(a.dW_dF, b.dW_dF, rtol=0.0, atol=1e-12 * np.abs(b.dW_dF).max())
+    assert (a.hess is None) == (b.hess is None) == (order == 1)
+    if order == 2:
+        n = x.size
+        Ha = sp.csr_matrix((a.hess[2], (a.hess[0], a.hess[1])), shape=(n, n)).toarray()
+        Hb = sp.csr_matrix((b.hess[2], (b.hess[0], b.hess[1])), shape=(n, n)).toarray()
+        np.testing.assert_allclose(Ha, Hb, rtol=0.0, atol=1e-12 * np.abs(Hb).max())
+        assert np.array_equal(a.hess[0], b.hess[0]) and np.array_equal(a.hess[1], b.hess[1])   # the same triplets
