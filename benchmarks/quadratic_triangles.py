@@ -1,5 +1,5 @@
 """Quadratic (6-node) triangles for the soft bodies of the full specimen: a diagnostic, not a
-production element (docs/sim.md, "Fifteenth session").
+production element (docs/sim-history.md, "Fifteenth session").
 
 Run:  python benchmarks/quadratic_triangles.py [--check] [bench_fixture.py's options]
 e.g.  python benchmarks/quadratic_triangles.py --strain -0.2 --mu 0.1 --rings 2 --d-strain 0.005 --seed 0 \\

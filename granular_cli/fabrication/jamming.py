@@ -15,7 +15,7 @@ that keeps a contact's gap at first order opens it at second.
 Why it matters: a jammed packing can still be fragile — it may need nearly every contact
 it has (``fragility``).  Then any scatter that opens a few contacts (printing tolerances, a
 simulator's contact geometry) turns it into a mechanism, and the small-strain response
-depends on it (docs/sim.md, "Eleventh session").
+depends on it (docs/sim-history.md, "Eleventh session").
 """
 
 from __future__ import annotations

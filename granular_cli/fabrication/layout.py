@@ -221,7 +221,7 @@ def perturbed_specimen(specimen: Specimen, std_mm: float, seed: int = 0) -> Spec
     """``specimen`` with every full part moved rigidly by a seeded normal jitter of ``std_mm``
     per coordinate — the finite-element counterpart of a scene's ``perturbation_mm``: an exact
     layout is symmetric, and an implicit FE run could hold a symmetric path that any
-    imperfection leaves (docs/sim.md, tenth session: on the paper's specimen CalculiX's exact
+    imperfection leaves (docs/sim-history.md, tenth session: on the paper's specimen CalculiX's exact
     layout lies 1.1–1.6 % RMS from two perturbed ones, 1.7 % apart — it does not).  Trimmed
     parts keep their cuts on the walls; a full part tangent to a wall (or to another part)
     starts up to a few jitters into it, as the built-in scene's bodies do.  The result's

@@ -32,17 +32,17 @@ FIXTURE_LEVELS: tuple = ((3, 0, None), (4, 0, None), (5, 0, 0.01), (FIXTURE_FINE
 
 #: what each fixture level measured against CalculiX on the paper's specimen (μ = 0.1, the decks'
 #: hold, RMS of σ_eng over −0.01 … −0.2 against the 1.25 mm run): (rings, Δε) -> the figure, as
-#: docs/sim.md "Which level to pick" reports it (fourteenth and fifteenth sessions)
+#: docs/sim.md "Which level to pick" reports it (sixteenth session)
 MEASURED_FIXTURE_LEVELS: dict[tuple[int, float], str] = {
     (4, 0.02): "median 11.6 % (11.1–20.5 %, seeds 0–7)",
-    (4, 0.01): "11.2–11.6 % (seeds 0–3)",
-    (4, 0.005): "11.1–11.3 % (seeds 0–3)",
-    (5, 0.02): "12.4–23.4 % (seeds 0–3)",
-    (5, 0.01): "median 10.5 % (10.1–11.4 %, seeds 0–7)",
-    (5, 0.0075): "10.1–10.3 % (seeds 0–3)",
-    (5, 0.005): "8.4–10.2 % (seeds 0–3)",
+    (4, 0.01): "11.2–22.0 % (seeds 0–3)",
+    (4, 0.005): "median 10.6 % (9.6–11.3 %, seeds 0–7)",
+    (5, 0.02): "12.7–23.5 % (seeds 0–3)",
+    (5, 0.01): "median 10.4 % (10.1–11.2 %, seeds 0–7)",
+    (5, 0.0075): "median 10.5 % (8.5–11.2 %, seeds 0–7)",
+    (5, 0.005): "median 8.7 % (8.4–10.2 %, seeds 0–7)",
     (6, 0.01): "13.5–15.0 % (seeds 0–3)",
-    (6, 0.005): "median 8.2 % (5.8–11.5 %, seeds 0–7)",
+    (6, 0.005): "median 8.3 % (5.8–11.6 %, seeds 0–7)",
 }
 
 

@@ -173,7 +173,7 @@ class Friction:
         on the turns, so the total energy does not rise.  Why: a slipping disc's turn has no
         curvature, so Newton's turn is unbounded and, cut to the step limit, reverses its
         slip from one iteration to the next — in the specimen such a pair of turns held whole
-        solves at a damped crawl (docs/sim.md, the full specimen's "Sixth session")."""
+        solves at a damped crawl (docs/sim-history.md, "Sixth session")."""
         c = self.c
         if self.x0 is None or len(c.lam) == 0 or not np.any(c.v):
             return None

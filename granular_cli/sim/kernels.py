@@ -43,7 +43,9 @@ def element_loop(x, tri, dN, area, coef, expo, thirds, U0, D1, l3, l3_lin, order
     (p, 3q, 3r) — a^p is an integer power, j^q and l^r integer powers (|3q|, |3r| ≤ 6) of the
     cube roots of j and λ3, so a monomial costs a few products instead of an exp, and the
     λ3 Newton runs on s = λ3^(1/3) with no transcendental call at all (sixteenth session:
-    two cube roots per triangle instead of three logs and four exps per Newton iteration).
+    two cube roots per triangle instead of two logs, and a log and four exps per Newton
+    iteration; with the stiffness in two stages, 14 % faster per call with gradient only and
+    20 % with the stiffness on the 5-ring specimen, minimum of 300 calls).
     D1 (1/MPa); l3 (m,): λ3 of the last evaluation,
     overwritten with the new λ3; l3_lin (m, 4): that evaluation's (a, j, ∂λ3/∂a, ∂λ3/∂j)
     (a ≤ 0: none yet), overwritten too.  The λ3 Newton starts from the last λ3 moved along

@@ -11,8 +11,9 @@ reported and the caller damps more.
 The fill-reducing ordering (AMD of the points' graph, from qdldl) is computed when asked
 (``order``) and kept for the patterns that follow: a contact joins two points that were
 near each other, so the ordering of a solve's first pattern stays a good one as contacts
-close, and a new pattern costs only its elimination tree, column counts and a map of the
-entries (``analyse``).
+close, and a new pattern costs only its elimination tree, column counts, the rows of L and a
+map of the entries (``analyse``); the numeric factorisation then walks no tree (sixteenth
+session: 8–16 % faster per factorisation, the solves bit for bit the same).
 
 The algorithm is the up-looking one of Davis's LDL (T. A. Davis, "Algorithm 849: a
 concise sparse Cholesky factorization package", ACM TOMS 31, 2005), by blocks: row k of L

@@ -26,7 +26,7 @@ FIXTURE_MAX_ITERATIONS = 200
 
 #: default mesh rings of a fixture scene's soft pieces: 4 (24 boundary nodes, 5754 dof for the
 #: paper's specimen with friction).  Measured against CalculiX's finest specimen mesh (1.25 mm, μ = 0.1,
-#: to ε = −0.2, Δε = 0.02; docs/sim.md, "Seventh session"): 4 rings 10.6–11.6 % RMS of σ_eng in
+#: to ε = −0.2, Δε = 0.02; docs/sim-history.md, "Seventh session"): 4 rings 10.6–11.6 % RMS of σ_eng in
 #: 8.4–10.2 s over three seeds, 6 rings 18–26 % in 46–48 s, 3 rings 26 % in 4–6 s.  6 rings load
 #: earlier at small strain (the floppy start is the coarse mesh's) but overshoot after the pairing;
 #: ``--rings`` chooses.
@@ -43,9 +43,10 @@ FIXTURE_D_STRAIN = 0.02
 
 #: the fine fixture level (``granular scene SPECIMEN --fine``): 6 rings at Δε = 0.005, with the
 #: decks' hold.  Measured against CalculiX's finest specimen mesh (1.25 mm, μ = 0.1, to −0.2, seeds
-#: 0–7; docs/sim.md, "Fourteenth session"): 5.8–11.5 % RMS of σ_eng (median 8.2 %, six seeds of
-#: eight under 10 %) in 20–35 s, where the defaults (4 rings, Δε = 0.02) give 11.1–12.3 % on six
-#: seeds and 17.7–20.5 % on two in 7.6–10.5 s.
+#: 0–7; docs/sim.md, "Which level to pick", sixteenth session): 5.8–11.6 % RMS of σ_eng (median
+#: 8.3 %, six seeds of eight under 10 %) in 14–22 s, where the defaults (4 rings, Δε = 0.02) give
+#: 11.1–12.3 % on six seeds and 17.7–20.5 % on two in 6.3–8.8 s (the fourteenth session's figures,
+#: before this one's speed-ups, are in docs/sim-history.md).
 FIXTURE_FINE_RINGS = 6
 FIXTURE_FINE_D_STRAIN = 0.005
 

@@ -151,5 +151,5 @@ def test_the_measured_fixture_levels_are_the_docs_table():
         row = next(v for k, v in rows.items() if k.startswith(f"{rings} rings, Δε {d:g}"))
         assert row == figure, (rings, d, row, figure)
     assert len(rows) == len(MEASURED_FIXTURE_LEVELS)
-    assert "was median 8.2 %" in fixture_level_trust(6, 0.005)
-    assert "was not measured" in fixture_level_trust(7, 0.005) and "(--fine) median 8.2 %" in fixture_level_trust(7, 0.005)
+    assert "was median 8.3 %" in fixture_level_trust(6, 0.005)
+    assert "was not measured" in fixture_level_trust(7, 0.005) and "(--fine) median 8.3 %" in fixture_level_trust(7, 0.005)

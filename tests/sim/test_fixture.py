@@ -391,7 +391,7 @@ def test_paper_specimen_to_modest_strain_converges(specimen, mu):
             assert np.all(np.diff(e) <= 1e-12 * max(1.0, abs(e[0])))
     assert r.order_parameter[0] == 0.0                                  # P8': no hard partners at the start
     # σ_eng ≈ 0 at the increment after the hold (the floppy start; with friction the held packing
-    # keeps some load, docs/sim.md "Fourteenth session"): the run says so, naming the strains
+    # keeps some load, docs/sim-history.md "Fourteenth session"): the run says so, naming the strains
     idle = np.abs(r.stress_MPa) < 1e-3 * SOFT.G0_MPa
     notes = [w for w in r.warnings if "carried no load" in w]
     assert r.stress_MPa[0] < -1e-3 * SOFT.G0_MPa                       # held to −0.01: the plate is loaded
@@ -499,7 +499,7 @@ def test_no_friction_is_lagged_from_the_stress_free_start(monkeypatch):
     """The start's contacts are tangent: its seeded jitter presses some pieces into the walls
     (whose gaps are read directly, not through candidate lists), and lagging those jitter-level
     normal forces as friction held the first increment for 87–174 Newton iterations against
-    40–46 (docs/sim.md, "Seventh session").  The first increment lags nothing — also when it is
+    40–46 (docs/sim-history.md, "Seventh session").  The first increment lags nothing — also when it is
     cut back and restarted from the start — and every later one lags the contacts it starts
     from."""
     from granular_cli.sim.friction import Friction
