@@ -100,7 +100,8 @@ def element_loop(x, tri, dN, area, coef, expo, thirds, U0, D1, l3, l3_lin, order
             l = l + l3_lin[e, 2] * (aa - l3_lin[e, 0]) + l3_lin[e, 3] * (jj - l3_lin[e, 1])
         if not 0.5 < jj * l < 2.0:
             l = 1.0 / jj
-        # λ3: Newton on ∂U/∂l = 0 in s = l^(1/3) (dl = 3 s² ds: the same first-order step)
+        # λ3: Newton on ∂U/∂l = 0 in s = l^(1/3) (dl = 3 s² ds: to first order the step Newton on l takes;
+        # from a cold start one iteration more, on average)
         s = np.cbrt(l)
         for _ in range(l_maxit):
             _powers(s, PS)

@@ -237,11 +237,13 @@ def _friction_passes(system: System, passes: int, x_start, F_start, x, F, solve)
         t0 = time.perf_counter()
         friction.anchor(x_start, F_start, contacts_at=(x, F))
         system.timings[friction.name] += time.perf_counter() - t0
+        system.hints_changed()                            # the lag's contacts: the pattern's hint
         xn, ok, n, hist = solve(x)
         its += n
         hists.append(hist)
         if not ok:                                        # back to that lag, as it was (not rebuilt
             friction.restore(lag)                         # from candidate lists the pass has moved)
+            system.hints_changed()
             return x, its, hists, f"friction pass {k + 1} did not converge; the state before it is kept"
         x = xn
         if n == 0:

@@ -161,17 +161,20 @@ class System:
             rows, cols = (_stack([t[k] for t in fixed], np.int64) for k in (0, 1))
             assert data_in is None, "fixed values were added on a pattern of other pieces"
             base = self._base = _HessianPattern.of_triplets(key, rows, cols, n, tuple(len(t[0]) for t in fixed))
-            self._pattern = None
-        pat = pat_in if data_in is not None else self._current()
+            self._pattern, self._hint_due = None, True
+        pat = pat_in if data_in is not None else self._current()    # (pat_in: _sink's, which the fixed values are on)
         dr, dc, dv = (_stack([t[k] for t in dynamic], dtype) for k, dtype in ((0, np.int64), (1, np.int64), (2, float)))
         if data_in is None:
             fv, slots, data = _stack([t[2] for t in fixed], float), pat.fixed_slots, np.zeros(len(pat.indices))
         else:
-            assert pat_in is pat, "the fixed values were added on another pattern"
             fv, slots, data = np.zeros(0), pat.fixed_slots[:0], data_in
         data, missing = csc_scatter(pat.indptr, pat.indices, slots, fv, dr, dc, dv, data)
         if len(missing):                              # a new contact: grow the pattern, move the values onto it
-            pat, where = pat.grown(dr[missing], dc[missing], n)
+            gr, gc = dr[missing], dc[missing]
+            if self._hint_due:                        # a refresh since _sink: its hint in the same growth
+                hr, hc = self._hint_entries(pat)
+                gr, gc, self._hint_due = np.concatenate([gr, hr]), np.concatenate([gc, hc]), False
+            pat, where = pat.grown(gr, gc, n)
             moved = np.zeros(len(pat.indices))
             moved[where] = data
             data, still = csc_scatter(pat.indptr, pat.indices, where[:0], data[:0],
@@ -198,15 +201,26 @@ class System:
         pat = self._pattern if self._pattern is not None else self._base
         if self._hint_due:
             self._hint_due = False
-            hints = [p.hessian_hint() for p in self.pieces if hasattr(p, "hessian_hint")]
-            if hints:
-                rows, cols = (np.concatenate([h[k] for h in hints]).astype(np.int64, copy=False) for k in (0, 1))
-                _, missing = csc_scatter(pat.indptr, pat.indices, pat.fixed_slots[:0], np.zeros(0), rows, cols,
-                                         np.zeros(len(rows)), np.zeros(len(pat.indices)))
-                if len(missing):
-                    pat = pat.grown(rows[missing], cols[missing], self.layout.n_dof)[0]
+            rows, cols = self._hint_entries(pat)
+            if len(rows):
+                pat = pat.grown(rows, cols, self.layout.n_dof)[0]
             self._pattern = pat
         return pat
+
+    def _hint_entries(self, pat: "_HessianPattern"):
+        """(rows, cols) of the pieces' hints that ``pat`` lacks."""
+        hints = [p.hessian_hint() for p in self.pieces if hasattr(p, "hessian_hint")]
+        if not hints:
+            return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+        rows, cols = (np.concatenate([h[k] for h in hints]).astype(np.int64, copy=False) for k in (0, 1))
+        _, missing = csc_scatter(pat.indptr, pat.indices, pat.fixed_slots[:0], np.zeros(0), rows, cols,
+                                 np.zeros(len(rows)), np.zeros(len(pat.indices)))
+        return rows[missing], cols[missing]
+
+    def hints_changed(self) -> None:
+        """A piece's hint changed outside ``anchor`` and ``refresh`` (a friction pass re-lags the
+        friction): the next Hessian's pattern takes it in."""
+        self._hint_due = True
 
     def relax_turns(self, xflat: np.ndarray) -> np.ndarray | None:
         """The positions (n_dof,) with the hard discs' turns at the friction work's minimum

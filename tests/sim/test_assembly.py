@@ -84,9 +84,10 @@ def _entries(rows, cols, n: int) -> set:
 def test_the_pieces_hints_hold_every_entry_they_give_until_the_next_refresh(samples):
     """``hessian_hint`` (friction, soft–hard and hard–hard contact): every Hessian entry the
     piece gives at states within the candidate lists' Verlet bound of the refresh — contacts
-    pressing and opening, sticking and slipping, discs turning — is in its hint, so the
-    increment's pattern (``System._current``) does not grow for them; and the entries given
-    are many, so the check has something to fail on."""
+    pressing and opening, sticking and slipping, discs turning — is in its hint; and the System
+    puts the hints in the pattern (``System._current``) before the first Hessian after a refresh,
+    so those entries never grow it.  Two hard discs are set touching (the affine start has no
+    hard–hard candidate), and the checks count what they compared, so they can fail."""
     spec = make_specimen(make_design(), (2, 2))
     scene = scene_from_specimen(spec, DM60, VERO, strain=-0.1, mu=0.1, mu_wall=0.1,
                                 resolution=SceneResolution(rings=3, contact_samples=samples))
@@ -97,14 +98,27 @@ def test_the_pieces_hints_hold_every_entry_they_give_until_the_next_refresh(samp
     system.F_bar = F
     xs = x.copy()
     xs[:n] = x[:n] @ F.T
+    h0, h1 = L.hard_points()[:2]
+    xs[h1] = xs[h0] + [L.hard_radii[0] + L.hard_radii[1] - 0.004, 0.0]     # pressed 4 µm together
     system.refresh(xs)
     system.anchor(xs, F)                            # friction lags the contacts pressing at xs
     hinted = [p for p in system.pieces if hasattr(p, "hessian_hint")]
     assert {type(p).__name__ for p in hinted} == {"Friction", "NodeCircleContact", "HardHardContact"}
     hints = [_entries(*p.hessian_hint(), N) for p in hinted]
+    system.refresh(xs)                              # (the hard discs' lists after anchor, as simulate does)
+    system.energy(xs.ravel(), 2)                    # the first Hessian: the hints join the pattern
+    pat = system._pattern
+    cols = np.repeat(np.arange(N), np.diff(pat.indptr))
+    in_pattern = _entries(pat.indices, cols, N)
+    at_start = set()
+    for p in hinted:
+        h = p.evaluate(xs, F, 2).hess
+        if h is not None:
+            at_start |= _entries(h[0], h[1], N)
     bound = 0.5 * min(p.margin for p in system.pieces if hasattr(p, "margin")) / np.sqrt(2.0)
     rng = np.random.default_rng(1)
     given = {type(p).__name__: 0 for p in hinted}
+    new_since_start = 0
     for scale in (0.0, 0.3, 0.9):
         y = xs.copy()
         y[:n] += scale * bound * rng.uniform(-1.0, 1.0, size=(n, 2))      # within the Verlet bound
@@ -115,5 +129,8 @@ def test_the_pieces_hints_hold_every_entry_they_give_until_the_next_refresh(samp
                 continue
             got = _entries(h[0], h[1], N)
             assert got <= hint, f"{type(p).__name__}: {len(got - hint)} entries outside its hint"
+            assert got <= in_pattern, f"{type(p).__name__}: {len(got - in_pattern)} entries outside the pattern"
             given[type(p).__name__] += len(got)
-    assert given["Friction"] > 100 and given["NodeCircleContact"] > 100, given
+            new_since_start += len(got - at_start)
+    assert all(v > 0 for v in given.values()) and given["Friction"] > 100, given
+    assert new_since_start > 0          # entries the start did not have: the hint, not the start, held them
