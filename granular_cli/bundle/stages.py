@@ -163,7 +163,9 @@ def stage_simulation(ctx):
         "images": ["simulation/stress_strain.png", "simulation/pattern_start.png", "simulation/pattern_final.png"],
         "lines": [
             f"- effects: {', '.join(r.effects)}; {len(r.strain)} increments in {r.wall_time_s:.2f} s "
-            f"({int(np.sum(~r.converged))} not converged)",
+            f"({int(np.sum(~r.converged))} not converged"
+            + ("; the time includes compiling the simulator's kernels, once: later runs are faster)" if r.compiled
+               else ")"),
             f"- σ_eng at ε = {r.strain[k]:.4g}: {r.stress_MPa[k]:.4f} MPa; first hard–hard contact at ε = "
             + (f"{touch:.3f}" if touch is not None else "none"),
             f"- predicted pattern at ε = {r.strain[k]:.4g}: "

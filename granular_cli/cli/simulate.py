@@ -89,6 +89,9 @@ def simulate(
         t.add_row(f"{result.strain[k]:.3f}", f"{result.stress_MPa[k]:.4f}", f"{result.order_parameter[k]:.2f}",
                   f"{result.min_hard_gap_mm[k]:.4f}", "yes" if result.converged[k] else "NO")
     c.print(t)
+    if result.compiled:
+        c.print("this run compiled the simulator's kernels (numba), seconds of its time: later runs load them "
+                "from the cache beside the package and are faster")
     if sc.geometry == "fixture":
         c.print("fixture: σ_eng = plate force per mm of thickness / W0 (= F / (W0·T0)), ε = plate displacement / H0; "
                 "pairing over all hard discs, pattern match over the interior ones")

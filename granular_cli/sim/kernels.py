@@ -15,7 +15,23 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["element_loop"]
+__all__ = ["compilations", "element_loop"]
+
+
+def compilations() -> int:
+    """How many of the simulator's compiled kernels (this module's and ``ldl``'s) were compiled,
+    not loaded from numba's cache, in this process so far: a run that raised it paid the one-time
+    compilation (seconds) in its wall time."""
+    from numba.core.registry import CPUDispatcher
+
+    from . import ldl
+
+    n = 0
+    for mod in (globals(), vars(ldl)):
+        for obj in mod.values():
+            if isinstance(obj, CPUDispatcher):
+                n += sum(obj.stats.cache_misses.values())
+    return n
 
 
 @njit(cache=True, error_model="numpy")

@@ -27,6 +27,7 @@ from .elasticity import elastic_pieces
 from .fixture import build_fixture_system, fixture_pattern_matcher
 from .friction import Friction
 from .hold import Hold
+from .kernels import compilations
 from .imperfections import apply_imperfections
 from .layout import Layout
 from .mesh import disc_mesh
@@ -77,6 +78,7 @@ class Result:
     pattern_match: np.ndarray | None = None       # (k,) s: 0 squeezed start … 1 target pattern
     target_partners: int | None = None            # hard partners per hard disc in the target branch
     partner_fraction: np.ndarray | None = None    # (k,) share of hard discs with that many partners
+    compiled: bool = False                        # the run compiled kernels (numba's one-time cost is in wall_time_s)
 
     @property
     def criterion(self) -> str:
@@ -126,6 +128,7 @@ class Result:
             "iterations": self.iterations.tolist(),
             "time_shares": self.time_shares(),
             "wall_time_s": self.wall_time_s,
+            "compiled_kernels": self.compiled,
             "seed": self.seed,
             "n_dof": self.n_dof,
             "warnings": list(self.warnings),
@@ -291,7 +294,7 @@ def simulate(scene: Scene, progress=None) -> Result:
     """Run ``scene`` along its strain path; see the module docstring.  ``progress(fraction,
     text)``, if given, is called after every increment (fraction of the increments done; text
     e.g. "ε = -0.050, 34 iterations")."""
-    t_start = time.perf_counter()
+    t_start, compiled_before = time.perf_counter(), compilations()
     effects = derive_effects(scene)
     system, x = build_system(scene)
     layout, space = system.layout, system.space
@@ -396,6 +399,7 @@ def simulate(scene: Scene, progress=None) -> Result:
         pattern_match=np.array(out["match"]) if goal is not None else None,
         target_partners=goal[3] if goal is not None else None,
         partner_fraction=np.array(out["partners"]) if goal is not None and goal[3] else None,
+        compiled=compilations() > compiled_before,
     )
 
 

@@ -238,3 +238,20 @@ def test_a_perturbed_supercell_follows_the_primitive_cell_at_the_default_increme
     np.testing.assert_allclose(four.stress_MPa, one.stress_MPa, rtol=1e-2, atol=1e-4)
     assert four.order_parameter.max() == 0.0                         # no dimer before the touch at −0.17
     assert coarse.stress_MPa[-1] > 0.8 * one.stress_MPa[-1]          # (compression negative) the mechanism
+
+
+def test_a_run_says_whether_it_compiled_the_kernels():
+    """``Result.compiled`` (``compiled_kernels`` in --json): True exactly when the run compiled
+    some of the simulator's numba kernels instead of loading them from the cache (its wall time
+    then holds that one-time cost; ``granular simulate`` and ``make``'s report say so) — so a second
+    run of the same scene in the same process never has."""
+    from granular_cli.sim.kernels import compilations
+
+    sc = scene_from_design(make_design(), shipped_material("DM60"), shipped_material("VeroWhite"), strain=-0.02)
+    before = compilations()
+    first = simulate(sc)
+    mid = compilations()
+    second = simulate(sc)
+    assert first.compiled == (mid > before)
+    assert second.compiled is False and compilations() == mid
+    assert first.to_dict()["compiled_kernels"] is first.compiled and second.to_dict()["compiled_kernels"] is False
