@@ -26,23 +26,25 @@ def point_dofs(points: np.ndarray) -> np.ndarray:
     return np.stack([2 * points, 2 * points + 1], axis=-1).reshape(points.shape[0], 2 * points.shape[1])
 
 
+def _block_pairs(a: np.ndarray):
+    """(k, d·d) row and column entries of each row's d × d block of a (k, d), row-major."""
+    d = a.shape[1]
+    return np.repeat(a, d, axis=1), np.tile(a, (1, d))
+
+
 def block_triplets(dofs: np.ndarray, K: np.ndarray):
     """Triplets of per-pair dense blocks K (k, d, d) on dof index rows (k, d)."""
-    d = dofs.shape[1]
-    rows = np.repeat(dofs, d, axis=1).ravel()
-    cols = np.tile(dofs, (1, d)).ravel()
-    return rows, cols, K.reshape(-1)
+    rows, cols = _block_pairs(dofs)
+    return rows.ravel(), cols.ravel(), K.reshape(-1)
 
 
 def group_pattern(points: np.ndarray, used: np.ndarray | None = None):
     """(rows, cols) of every dof pair within each group of points (k, m) — the Hessian
     entries a piece's terms on those groups can have (``System``'s pattern hint); ``used``
     (k, 2m) bool: only those dofs of each group (an empty slot's, or a turn's y, is not)."""
-    dofs = point_dofs(points)
-    d = dofs.shape[1]
-    rows = np.repeat(dofs, d, axis=1)
-    cols = np.tile(dofs, (1, d))
+    rows, cols = _block_pairs(point_dofs(points))
     if used is None:
         return rows.ravel(), cols.ravel()
-    keep = (np.repeat(used, d, axis=1) & np.tile(used, (1, d)))
+    ur, uc = _block_pairs(used)
+    keep = ur & uc
     return rows[keep], cols[keep]

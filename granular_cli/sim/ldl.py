@@ -63,8 +63,10 @@ def _point_graph(Ap, Ai, n_pts):
 def _analyse(Ap, Ai, Gp, Gi, perm, pinv):
     """For the ordering perm (new → old point) and the scalar pattern (Ap, Ai) with its
     point graph (Gp, Gi): the permuted upper block pattern (Cp, Ci), the map of every scalar
-    entry to its slot in the blocks' values (−1: in the lower triangle, not read), the
-    elimination tree and L's column pointers."""
+    entry to its slot in the blocks' values (−1: in the lower triangle, not read), L's column
+    pointers, and L's rows (Rp, Ri: each row's columns in topological order; Rs: each entry's
+    slot in its column; Li: the columns' row indices), found on the elimination tree, which is
+    not returned: the numeric factorisation needs only the rows."""
     n = perm.shape[0]
     Cp = np.zeros(n + 1, dtype=np.int64)
     Ci = np.empty(Gi.shape[0], dtype=np.int32)
@@ -137,7 +139,7 @@ def _analyse(Ap, Ai, Gp, Gi, perm, pinv):
             nxt[i] += 1
             t += 1
         Rp[b + 1] = t
-    return Cp, Ci[:k].copy(), dest, parent, Lp, Rp, Ri, Rs, Li
+    return Cp, Ci[:k].copy(), dest, Lp, Rp, Ri, Rs, Li
 
 
 @njit(cache=True, error_model="numpy")
@@ -256,7 +258,7 @@ class BlockLDL:
         fresh = reorder or self.perm is None
         if fresh:
             self.order(Gp, Gi)
-        Cp, Ci, dest, parent, Lp, Rp, Ri, Rs, Li = _analyse(indptr, indices, Gp, Gi, self.perm, self.pinv)
+        Cp, Ci, dest, Lp, Rp, Ri, Rs, Li = _analyse(indptr, indices, Gp, Gi, self.perm, self.pinv)
         self._sym = (Cp, Ci, dest, Rp, Ri, Rs, Lp)
         self.fill = int(Lp[-1])
         if fresh:
