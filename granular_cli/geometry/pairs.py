@@ -13,7 +13,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 from itertools import permutations
 
-from scipy.optimize import brentq
 
 from ..errors import PatternError
 from .families import FAMILIES, Family, family
@@ -74,6 +73,8 @@ class Pair:
 
 def density_window(initial: Family, final: Family) -> tuple[tuple[float, float], ...]:
     """χ intervals of the common range where ψ_final > ψ_initial."""
+    from scipy.optimize import brentq     # here, not at import: scipy.optimize is a tenth of a second of every start
+
     lo = max(initial.chi_range[0], final.chi_range[0])
     hi = min(initial.chi_range[1], final.chi_range[1])
     if lo >= hi:

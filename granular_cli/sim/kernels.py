@@ -66,9 +66,12 @@ def element_loop(x, tri, dN, area, coef, expo, thirds, U0, D1, l3, l3_lin, order
     overwritten with the new λ3; l3_lin (m, 4): that evaluation's (a, j, ∂λ3/∂a, ∂λ3/∂j)
     (a ≤ 0: none yet), overwritten too.  The λ3 Newton starts from the last λ3 moved along
     its derivatives (implicit function theorem on ∂U/∂λ3 = 0) — error second order in the
-    change of (a, j) — and stops on a residual below l_tol or a step below 1e-10 λ3 (the
-    error after it is of the order of its square): one or two iterations instead of three
-    or four.  On an inverted element (det F ≤ 0) the loop
+    change of (a, j) — and stops on a residual below l_tol or a step below 1e-6 λ3 (Newton's
+    error after a step is of the order of the step's square, 1e-12 λ3 here; seventeenth
+    session: the step limit was 1e-10 λ3, which took a second iteration on nearly every
+    triangle to confirm a root the first had already found to 1e-12 — 11 % of the loop's time
+    with the gradient, 9 % with the stiffness): one iteration, or two, instead of three or
+    four.  On an inverted element (det F ≤ 0) the loop
     stops and returns that det F as the smallest; the caller raises."""
     m = tri.shape[0]
     nk = coef.shape[0]
@@ -134,7 +137,7 @@ def element_loop(x, tri, dN, area, coef, expo, thirds, U0, D1, l3, l3_lin, order
             ds = g / (h * 3.0 * s * s)
             s_new = s - ds
             s = s_new if s_new > s_floor * s else s_half * s
-            if abs(g) < l_tol or abs(ds) < (1e-10 / 3.0) * s:
+            if abs(g) < l_tol or abs(ds) < (1e-6 / 3.0) * s:
                 break
         _powers(s, PS)
         l = s * s * s

@@ -163,7 +163,7 @@ def step(state: NewtonState, energy_fn, max_step: float = np.inf) -> NewtonState
     floor = max(float(diag[free].mean()), 1e-30)
     D = np.maximum(diag, _FLOOR * floor)
     mu = state.mu
-    damped = H.copy()
+    damped = H              # damped in place (its diagonal put back on return): no copy of the matrix
     factor = state.factor if state.factor is not None else Factor()
     boost = np.ones_like(h0)          # extra damping of the local points, this iteration
     local = np.zeros(len(h0) // 2, dtype=bool) if state.local is None else state.local[0::2]
@@ -206,6 +206,7 @@ def step(state: NewtonState, energy_fn, max_step: float = np.inf) -> NewtonState
                 state, d, energy_fn, extend=mu > _MU_MIN or slope > 0, max_alpha=max_step / max(longest, 1e-300),
                 hessian_first=state.full)
             if trial is not None:
+                H.data[dpos] = h0
                 xt, Et, gt, Ht, alpha, step_norm = trial
                 new_mu = max(mu / (10.0 * alpha), _MU_MIN) if alpha >= 1.0 else mu
                 return replace(state, x=xt, energy=Et, grad=np.where(free, gt, 0.0), mu=new_mu,
@@ -214,6 +215,7 @@ def step(state: NewtonState, energy_fn, max_step: float = np.inf) -> NewtonState
         # no acceptable step (negative curvature: a node pressed on a convex
         # hard disc, a buckling mode): damp hard at once rather than a decade at a time
         mu = max(mu * 10.0, _MU_JUMP)
+    H.data[dpos] = h0
     return replace(state, failed=True, iterations=state.iterations + 1, hess=H, factor=factor)
 
 

@@ -112,7 +112,9 @@ class System:
         sink, pat, data = self._sink() if order >= 2 else (None, None, None)
         evs = self.evaluate(xflat.reshape(-1, 2), order, sink)
         E = sum(e.energy for e in evs)
-        g = np.sum([e.grad for e in evs], axis=0)
+        g = evs[0].grad.copy()
+        for e in evs[1:]:
+            g += e.grad
         g[self.pinned] = 0.0
         H = None
         if order >= 2:
