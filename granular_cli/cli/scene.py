@@ -39,18 +39,20 @@ def scene(
                                          f"disc (0 ≤ s ≤ {MAX_RADIUS_SCATTER:g}; e.g. 0.01 for 1 %)."),
     position_scatter: float = typer.Option(0.0, "--position-scatter", help="Imperfections: std of each centre "
                                            "coordinate, mm (0 ≤ s ≤ a quarter of the smallest radius)."),
-    friction_passes: int = typer.Option(0, "--friction-passes", help="With friction: re-solve each increment N "
-                                        "times (0–5) with its friction lagged from its own end, not its start "
-                                        "(closer to CalculiX on the specimen, 1.2–1.5× the time for one pass; docs/sim.md)."),
+    friction_passes: Optional[int] = typer.Option(None, "--friction-passes", help="With friction: re-solve each "
+                                                  "increment N times (0–5) with its friction lagged from its own end, "
+                                                  "not its start (closer to CalculiX on the specimen, 1.2–1.5× the time "
+                                                  "for one pass; default 0, 1 with --fine and friction; docs/sim.md)."),
     contact_samples: int = typer.Option(0, "--contact-samples", help="Points per soft boundary segment, on the arc "
                                         "through its nodes, that also press on rigid hard discs (0–4; 0: the nodes "
                                         "only, and a hard disc can sink between two; docs/sim.md)."),
     hold: float = typer.Option(None, "--hold", help="Holding step: every part's centre held at its affine position "
                                "to this |ε|, then released, as the CalculiX decks do (default 0.01 for a fixture, "
                                "the specimen deck's; 0 for a unit cell; 0 = none)."),
-    fine: bool = typer.Option(False, "--fine", help="A fixture at the fine level: 6 rings, Δε = 0.005 (within "
-                              "10 % of CalculiX on most seeds of the paper's specimen, about 3x the time; "
-                              "--rings / --d-strain still override; docs/sim.md)."),
+    fine: bool = typer.Option(False, "--fine", help="A fixture at the fine level: 5 rings, Δε = 0.01 and, with "
+                              "friction, one friction pass (within 10 % of CalculiX on every seed measured of the "
+                              "paper's specimen with μ = 0.1, about 1.5x the time; --rings / --d-strain / "
+                              "--friction-passes still override; docs/sim.md)."),
     seed: int = typer.Option(0, "--seed", help="Seed of the symmetry-breaking jitter and of the imperfections."),
     hard_particles: str = typer.Option("auto", "--hard-particles", help="auto: hard discs rigid when E_hard/E0_soft "
                                        "≥ 100, else meshed and elastic; deformable: always meshed (to check the rigid "
@@ -77,7 +79,7 @@ def scene(
     from ..files import check_writable, write_text
     from ..materials import read_db, soft_and_hard
     from ..sim import FIXTURE_MAX_ITERATIONS, FIXTURE_RINGS, scene_from_design, scene_from_specimen
-    from ..sim.specimen_scene import FIXTURE_FINE_D_STRAIN, FIXTURE_FINE_RINGS
+    from ..sim.specimen_scene import FIXTURE_FINE_D_STRAIN, FIXTURE_FINE_FRICTION_PASSES, FIXTURE_FINE_RINGS
     from ..sim.effects import derive_effects
     from ..sim.scene import check_friction, check_hard_particles, check_hold
 
@@ -98,6 +100,8 @@ def scene(
     for name, v in (("--mu", mu), ("--mu-wall", mu_wall)):
         if v is not None:
             check_friction(v, name)
+    if friction_passes is None:       # the fine level's pass, where there is friction to re-solve
+        friction_passes = FIXTURE_FINE_FRICTION_PASSES if fine and (mu or mu_wall) else 0
     if not 0 <= friction_passes <= MAX_FRICTION_PASSES:
         raise InputError(f"--friction-passes = {friction_passes} is outside 0–{MAX_FRICTION_PASSES}")
     if friction_passes and not (mu or mu_wall):

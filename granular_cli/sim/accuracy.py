@@ -14,10 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .specimen_scene import FIXTURE_FINE_D_STRAIN, FIXTURE_FINE_RINGS
+from .specimen_scene import FIXTURE_FINE_D_STRAIN, FIXTURE_FINE_FRICTION_PASSES, FIXTURE_FINE_RINGS
 
 __all__ = ["FIXTURE_LEVELS", "LEVELS", "Level", "MEASURED_FIXTURE_LEVELS", "difference_shares", "fixture_level",
-           "fixture_level_text", "fixture_level_trust",
+           "fixture_level_text", "fixture_level_trust", "level_label",
            "line_contact_force", "relative_rms", "run_fixture_levels", "run_levels"]
 
 #: (mesh rings per soft disc, strain increment), coarse to fine
@@ -25,37 +25,50 @@ LEVELS: tuple[tuple[int, float], ...] = ((4, 0.02), (6, 0.02), (8, 0.02), (8, 0.
 
 #: levels of the full specimen in its fixture, coarse to fine, as (mesh rings per soft piece,
 #: friction passes, Δε or None for the fixture's default ``FIXTURE_D_STRAIN``): 3 and 4 rings (the
-#: defaults) at 0.02, 5 rings at 0.01 (the nearest to both goals) and the fine level (``--fine``:
-#: 6 rings at 0.005); times and errors in docs/sim.md ("Which level to pick")
-FIXTURE_LEVELS: tuple = ((3, 0, None), (4, 0, None), (5, 0, 0.01), (FIXTURE_FINE_RINGS, 0, FIXTURE_FINE_D_STRAIN))
+#: defaults) at 0.02, 5 rings at 0.01, and the fine level (``--fine``: 5 rings at 0.01 with one
+#: friction pass); times and errors in docs/sim.md ("Which level to pick")
+FIXTURE_LEVELS: tuple = ((3, 0, None), (4, 0, None), (5, 0, 0.01),
+                         (FIXTURE_FINE_RINGS, FIXTURE_FINE_FRICTION_PASSES, FIXTURE_FINE_D_STRAIN))
 
 
 #: what each fixture level measured against CalculiX on the paper's specimen (μ = 0.1, the decks'
-#: hold, RMS of σ_eng over −0.01 … −0.2 against the 1.25 mm run): (rings, Δε) -> the figure, as
-#: docs/sim.md "Which level to pick" reports it (sixteenth session)
-MEASURED_FIXTURE_LEVELS: dict[tuple[int, float], str] = {
-    (4, 0.02): "median 11.6 % (11.1–20.5 %, seeds 0–7)",
-    (4, 0.01): "11.2–22.0 % (seeds 0–3)",
-    (4, 0.005): "median 10.6 % (9.6–11.3 %, seeds 0–7)",
-    (5, 0.02): "12.7–23.5 % (seeds 0–3)",
-    (5, 0.01): "median 10.4 % (10.1–11.2 %, seeds 0–7)",
-    (5, 0.0075): "median 10.5 % (8.5–11.2 %, seeds 0–7)",
-    (5, 0.005): "median 8.7 % (8.4–10.2 %, seeds 0–7)",
-    (6, 0.01): "13.5–15.0 % (seeds 0–3)",
-    (6, 0.005): "median 8.3 % (5.8–11.6 %, seeds 0–7)",
+#: hold, RMS of σ_eng over −0.01 … −0.2 against the 1.25 mm run): (rings, Δε, friction passes) ->
+#: the figure, as docs/sim.md "Which level to pick" reports it (sixteenth and seventeenth sessions)
+MEASURED_FIXTURE_LEVELS: dict[tuple[int, float, int], str] = {
+    (4, 0.02, 0): "median 11.9 % (11.3–20.5 %, seeds 0–7)",
+    (4, 0.01, 0): "11.2–22.0 % (seeds 0–3)",
+    (4, 0.01, 1): "9.7–11.3 % (seeds 0–3)",
+    (4, 0.005, 0): "median 10.6 % (9.6–11.3 %, seeds 0–7)",
+    (4, 0.005, 1): "10.9–11.4 % (seeds 0–3)",
+    (5, 0.02, 0): "12.7–23.5 % (seeds 0–3)",
+    (5, 0.02, 1): "8.4–23.1 % (seeds 0–3)",
+    (5, 0.0125, 1): "8.0–8.8 % (seeds 0–3)",
+    (5, 0.01, 0): "median 10.5 % (10.1–10.9 %, seeds 0–7)",
+    (5, 0.01, 1): "median 8.2 % (8.1–8.6 %, seeds 0–7)",
+    (5, 0.0075, 0): "median 10.5 % (8.5–11.2 %, seeds 0–7)",
+    (5, 0.005, 0): "median 8.7 % (8.4–10.2 %, seeds 0–7)",
+    (6, 0.01, 0): "13.5–15.0 % (seeds 0–3)",
+    (6, 0.005, 0): "median 8.3 % (5.8–11.6 %, seeds 0–7)",
 }
 
 
-def fixture_level_trust(rings: int, d_strain: float) -> str:
-    """One sentence: how far a fixture scene at ``rings`` and ``d_strain`` was from CalculiX on the
-    paper's specimen (``MEASURED_FIXTURE_LEVELS``), or that it was not measured, with the levels that were."""
-    key = (int(rings), round(float(d_strain), 6))
+def level_label(rings: int, d_strain: float, passes: int = 0) -> str:
+    """A fixture level as docs/sim.md's table names it: "5 rings, Δε 0.01[, 1 friction pass]"."""
+    return f"{rings} rings, Δε {d_strain:g}" + (f", {passes} friction pass{'es' if passes > 1 else ''}" if passes else "")
+
+
+def fixture_level_trust(rings: int, d_strain: float, passes: int = 0) -> str:
+    """One sentence: how far a fixture scene at ``rings``, ``d_strain`` and ``passes`` friction
+    passes was from CalculiX on the paper's specimen (``MEASURED_FIXTURE_LEVELS``), or that it was
+    not measured, with the levels that were."""
+    key = (int(rings), round(float(d_strain), 6), int(passes))
     where = "on the paper's specimen with μ = 0.1, against CalculiX 1.25 mm (docs/sim.md, \"Which level to pick\")"
     if key in MEASURED_FIXTURE_LEVELS:
-        return f"this level ({rings} rings, Δε {d_strain:g}) was {MEASURED_FIXTURE_LEVELS[key]} RMS in σ_eng {where}"
-    return (f"this level ({rings} rings, Δε {d_strain:g}) was not measured against CalculiX; measured {where}: "
-            f"4 rings, Δε 0.02 (the defaults) {MEASURED_FIXTURE_LEVELS[(4, 0.02)]}, 5 rings, Δε 0.01 "
-            f"{MEASURED_FIXTURE_LEVELS[(5, 0.01)]}, 6 rings, Δε 0.005 (--fine) {MEASURED_FIXTURE_LEVELS[(6, 0.005)]}")
+        return f"this level ({level_label(*key)}) was {MEASURED_FIXTURE_LEVELS[key]} RMS in σ_eng {where}"
+    fine = (FIXTURE_FINE_RINGS, FIXTURE_FINE_D_STRAIN, FIXTURE_FINE_FRICTION_PASSES)
+    return (f"this level ({level_label(*key)}) was not measured against CalculiX; measured {where}: "
+            f"4 rings, Δε 0.02 (the defaults) {MEASURED_FIXTURE_LEVELS[(4, 0.02, 0)]}, "
+            f"{level_label(*fine)} (--fine) {MEASURED_FIXTURE_LEVELS[fine]}")
 
 
 def fixture_level(level) -> tuple[int, int, float | None]:

@@ -17,7 +17,8 @@ from ..errors import InputError
 from .scene import check_friction, check_hard_particles, check_hold, scene_material
 
 __all__ = ["scene_from_specimen", "FIXTURE_RINGS", "FIXTURE_MAX_ITERATIONS", "FIXTURE_D_STRAIN", "FIXTURE_HOLD_STRAIN",
-           "FIXTURE_FINE_RINGS", "FIXTURE_FINE_D_STRAIN"]
+           "FIXTURE_FINE_RINGS", "FIXTURE_FINE_D_STRAIN",
+           "FIXTURE_FINE_FRICTION_PASSES"]
 
 #: Newton iterations per increment in a fixture scene: the finite specimen has floppy
 #: (mechanism) modes at small strain — its discs slide at the walls and roll on each other —
@@ -41,14 +42,18 @@ FIXTURE_RINGS = 4
 #: from the next one).  ``--d-strain`` chooses.
 FIXTURE_D_STRAIN = 0.02
 
-#: the fine fixture level (``granular scene SPECIMEN --fine``): 6 rings at Δε = 0.005, with the
-#: decks' hold.  Measured against CalculiX's finest specimen mesh (1.25 mm, μ = 0.1, to −0.2, seeds
-#: 0–7; docs/sim.md, "Which level to pick", sixteenth session): 5.8–11.6 % RMS of σ_eng (median
-#: 8.3 %, six seeds of eight under 10 %) in 14–22 s, where the defaults (4 rings, Δε = 0.02) give
-#: 11.1–12.3 % on six seeds and 17.7–20.5 % on two in 6.3–8.8 s (the fourteenth session's figures,
-#: before this one's speed-ups, are in docs/sim-history.md).
-FIXTURE_FINE_RINGS = 6
-FIXTURE_FINE_D_STRAIN = 0.005
+#: the fine fixture level (``granular scene SPECIMEN --fine``): 5 rings at Δε = 0.01 with one
+#: friction pass (each increment solved again with its friction lagged from its own end;
+#: with friction only — a frictionless fine scene has no pass), with the decks' hold.  Measured
+#: against CalculiX's finest specimen mesh (1.25 mm, μ = 0.1, to −0.2, seeds 0–7; docs/sim.md,
+#: "Which level to pick", seventeenth session): 8.1–8.6 % RMS of σ_eng (median 8.2 %, every seed
+#: under 10 %) in about 10–11 s, where the defaults (4 rings, Δε = 0.02) give 11.1–12.3 % on six
+#: seeds and 17.7–20.5 % on two in 6–9 s.  Until the seventeenth session the fine level was 6
+#: rings at Δε = 0.005 without a pass: 5.8–11.6 % (median 8.3 %, six seeds of eight under 10 %)
+#: in 14–22 s.
+FIXTURE_FINE_RINGS = 5
+FIXTURE_FINE_D_STRAIN = 0.01
+FIXTURE_FINE_FRICTION_PASSES = 1
 
 #: default holding step of a fixture scene (effect ``hold``, ``SceneLoading.hold_strain``): the
 #: full-specimen deck's, ``decks.full_specimen.FULL_HOLD_STRAIN`` (a test holds the two equal), so

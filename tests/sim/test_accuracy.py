@@ -141,15 +141,19 @@ def test_the_measured_fixture_levels_are_the_docs_table():
     the one docs/sim.md's "Which level to pick" table reports for that level (no second copy to drift)."""
     from pathlib import Path
 
-    from granular_cli.sim.accuracy import MEASURED_FIXTURE_LEVELS, fixture_level_trust
+    from granular_cli.sim.accuracy import MEASURED_FIXTURE_LEVELS, fixture_level_trust, level_label
 
     text = (Path(__file__).resolve().parents[2] / "docs" / "sim.md").read_text()
     table = text[text.index("### Which level to pick"):text.index("### What each session changed")]
     rows = {line.split("|")[1].strip(): line.split("|")[2].strip() for line in table.splitlines()
             if line.startswith("| ") and "rings, Δε" in line}
-    for (rings, d), figure in MEASURED_FIXTURE_LEVELS.items():
-        row = next(v for k, v in rows.items() if k.startswith(f"{rings} rings, Δε {d:g}"))
-        assert row == figure, (rings, d, row, figure)
+    labels = {k.split(" (")[0]: v for k, v in rows.items()}
+    for key, figure in MEASURED_FIXTURE_LEVELS.items():
+        assert labels[level_label(*key)] == figure, (key, labels.get(level_label(*key)), figure)
     assert len(rows) == len(MEASURED_FIXTURE_LEVELS)
     assert "was median 8.3 %" in fixture_level_trust(6, 0.005)
-    assert "was not measured" in fixture_level_trust(7, 0.005) and "(--fine) median 8.3 %" in fixture_level_trust(7, 0.005)
+    fine = fixture_level_trust(5, 0.01, 1)
+    assert "(5 rings, Δε 0.01, 1 friction pass) was median 8.2 %" in fine
+    assert fine != fixture_level_trust(5, 0.01)                  # the pass is part of the level
+    lost = fixture_level_trust(7, 0.005)
+    assert "was not measured" in lost and "5 rings, Δε 0.01, 1 friction pass (--fine) median 8.2 %" in lost

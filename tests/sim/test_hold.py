@@ -116,8 +116,9 @@ def test_a_held_run_carries_the_plate_load_and_stays_finite(held_run):
 
 def test_scene_cli_hold_and_fine(tmp_path):
     """``granular scene``: a fixture scene is held to the deck's −0.01 unless ``--hold 0``; ``--fine``
-    is 6 rings at Δε 0.005 (``--rings`` still overrides); bad values exit 2 with one line naming
-    ``--hold`` and write nothing."""
+    is 5 rings at Δε 0.01 with one friction pass where there is friction, none without
+    (``--rings``, ``--d-strain`` and ``--friction-passes`` still override); bad values exit 2 with
+    one line naming ``--hold`` and write nothing."""
     import json
 
     from tests.conftest import run_cli
@@ -136,10 +137,17 @@ def test_scene_cli_hold_and_fine(tmp_path):
     assert "held to ε = -0.01" in r.stdout
     r, doc, _ = scene(sp, "--hold", "0")
     assert doc["loading"]["hold_strain"] == 0.0
-    r, doc, _ = scene(sp, "--fine")
-    assert (doc["resolution"]["rings"], doc["loading"]["d_strain"]) == (6, 0.005)
-    r, doc, _ = scene(sp, "--fine", "--rings", "5")
-    assert (doc["resolution"]["rings"], doc["loading"]["d_strain"]) == (5, 0.005)
+    def level(doc):
+        return doc["resolution"]["rings"], doc["loading"]["d_strain"], doc["resolution"]["friction_passes"]
+
+    r, doc, _ = scene(sp, "--fine", "--mu", "0.1")
+    assert level(doc) == (5, 0.01, 1)
+    r, doc, _ = scene(sp, "--fine")                        # frictionless: nothing for a pass to re-solve
+    assert r.returncode == 0 and level(doc) == (5, 0.01, 0)
+    r, doc, _ = scene(sp, "--fine", "--mu", "0.1", "--rings", "6", "--d-strain", "0.005", "--friction-passes", "0")
+    assert level(doc) == (6, 0.005, 0)
+    r, doc, _ = scene(sp, "--mu", "0.1")                   # no pass unless asked
+    assert level(doc)[2] == 0
     r, doc, _ = scene(d)                                   # a unit cell: no hold unless asked
     assert doc["loading"]["hold_strain"] == 0.0
     r, doc, _ = scene(d, "--hold", "0.003")
