@@ -80,6 +80,7 @@ def scene(
     from ..materials import read_db, soft_and_hard
     from ..sim import FIXTURE_MAX_ITERATIONS, FIXTURE_RINGS, scene_from_design, scene_from_specimen
     from ..sim.specimen_scene import FIXTURE_FINE_D_STRAIN, FIXTURE_FINE_FRICTION_PASSES, FIXTURE_FINE_RINGS
+    from ..sim.accuracy import level_label
     from ..sim.effects import derive_effects
     from ..sim.scene import check_friction, check_hard_particles, check_hold
 
@@ -141,7 +142,7 @@ def scene(
         held_to = f", held to ε = {-sc.loading.hold_strain:g}" if sc.loading.hold_strain else ""
         console().print(f"scene: fixture {doc.width_mm:.2f} x {doc.height_mm:.2f} mm, {len(sc.discs)} discs + "
                         f"{len(sc.parts)} trimmed pieces, ε → {_path_text(sc.loading.path)} (plate along y{held_to}), "
-                        f"{sc.resolution.rings} rings, Δε {sc.loading.d_strain:g} -> {output}")
+                        f"{level_label(sc.resolution.rings, sc.loading.d_strain, sc.resolution.friction_passes)} -> {output}")
         return None
     design = doc
     from ..fabrication.layout import check_unit_cell_size
@@ -195,3 +196,4 @@ def _imperfections(doc, radius_scatter: float, position_scatter: float, seed: in
 
 def register(app: typer.Typer) -> None:
     app.command("scene")(scene)
+
