@@ -39,6 +39,12 @@ _MU_MAX = 1e6
 _MU_JUMP = 1e-4
 _MAX_BOOSTS = 8     # rounds of damping the local points alone before μ is raised for all
 _FLOOR = 1e-3      # damping weight of a dof without stiffness, in units of the mean diagonal
+#: the extension's test: α = 2 is tried only where the slope at α = 1 is still this fraction of the
+#: slope at 0.  The secant model of E along d (curvature d·g(1) − d·g(0)) puts E(2) below E(1) when
+#: the fraction exceeds 1/3; contacts that open along d make the curve flatter than that model, so
+#: the bound is taken lower.  On the fine level's seed 0 (seventeenth session, a scratch count) 61
+#: of 296 extensions lowered the energy; 0.2 keeps 59 of those and skips 182 of the 235 that did not.
+_EXTEND_SLOPE = 0.2
 
 
 @dataclass(frozen=True)
@@ -88,7 +94,9 @@ class Factor:
     explicit zeros, so the symbolic work (elimination tree, counts; never the ordering,
     unless the fill has grown by ``REORDER``) is redone only when a contact outside it
     appears, and every other factorisation is numeric only.  One per Newton solve
-    (``NewtonState.factor``): each solve orders its first pattern afresh.
+    (``NewtonState.factor``): each solve orders its first pattern afresh (seventeenth session:
+    a friction pass given its increment's solve's factor factorised 9 % slower on the union of
+    the two patterns than on a fresh ordering of its own — more than the saved orderings).
 
     Until the eighth session this was qdldl, which orders every new pattern afresh: its AMD
     and symbolic work were 3–4 ms of a 5 ms factorisation on the full specimen, and 487
@@ -237,8 +245,9 @@ def _line_search(state: NewtonState, d: np.ndarray, energy_fn, extend: bool, max
     Hessian when ``hessian_first``: after a full step the next is usually accepted too;
     after a cut one it often is not, and its Hessian would be wasted), extended
     (α = 2, 4, …) when ``extend``, the full step is accepted and the energy still falls
-    along d there (d·g(1) < 0: otherwise α = 2 would climb, and its evaluation is saved —
-    ninth session: 3.3–3.5 instead of 3.4–3.7 evaluations per iteration on the specimen).
+    along d there steeply enough for α = 2 to be lower: d·g(1) < ``_EXTEND_SLOPE`` d·g(0)
+    (ninth session: d·g(1) < 0, 3.3–3.5 instead of 3.4–3.7 evaluations per iteration on the
+    specimen; seventeenth session: the bound, see ``_EXTEND_SLOPE``).
     Returns (x, E, g, H or None, α, max |x_new − x|) or None."""
     x, slope = state.x, _dot(d, state.grad)
     alpha = 1.0
@@ -250,7 +259,7 @@ def _line_search(state: NewtonState, d: np.ndarray, energy_fn, extend: bool, max
             alpha *= 0.5
             continue
         if Et <= state.energy + _ARMIJO * alpha * slope:
-            if alpha == 1.0 and extend and _dot(d, np.where(state.free, gt, 0.0)) < 0:
+            if alpha == 1.0 and extend and _dot(d, np.where(state.free, gt, 0.0)) < _EXTEND_SLOPE * slope:
                 xt, Et, gt, alpha, Ht = _expand(x, d, xt, Et, gt, Ht, energy_fn, max_alpha, state.relax)
             return xt, Et, gt, Ht, alpha, float(np.max(np.abs(xt - x)))     # the move (relaxed turns too)
         alpha *= 0.5
