@@ -11,7 +11,7 @@ unloading path comes back through |ε| ≤ hold_strain.  The turns of rigid disc
 leaves a meshed disc free to turn.  σ_eng during the hold is the plate's, as in the deck's
 result (there the held nodes carry load too).
 
-On the paper's specimen (docs/sim-history.md, "Fourteenth session") it matters at the fine level (6 rings,
+On the paper's specimen (docs/sim-history.md, "Fourteenth session") it matters at the fourteenth session's fine level (6 rings,
 Δε = 0.005): held, σ_eng is within 10 % RMS of CalculiX's on six seeds of eight (median 8.2 %),
 free on none of seeds 0–4 (10–21 %, floppy to −0.04 on some); at the default 4 rings it changes the median
 little (11.6 against 11.7 %).
