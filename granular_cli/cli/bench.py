@@ -10,7 +10,7 @@ import typer
 
 from ..documents import MAX_FRICTION_PASSES, MIN_STRAIN
 from ..errors import InputError, SolverError
-from ..sim.accuracy import FIXTURE_LEVELS, fixture_level_text
+from ..sim.accuracy import FIXTURE_LEVELS, fixture_level, fixture_level_text
 from .common import PLOT_SUFFIXES, check_finite, check_suffix, console, err_console, print_json
 
 __all__ = ["register"]
@@ -28,7 +28,8 @@ def accuracy(
     specimen: bool = typer.Option(False, "--specimen", help="The design's 5×3 specimen in its fixture (the "
                                   "paper's 111 parts) instead of the periodic unit cell."),
     rings: Optional[str] = typer.Option(None, "--rings", help="With --specimen: the built-in levels, mesh rings "
-                                        f"per soft piece (default {','.join(fixture_level_text(r) for r in FIXTURE_LEVELS)}); "
+                                        f"per soft piece (default {','.join(fixture_level_text(r) for r in FIXTURE_LEVELS)}, without the "
+                                        "friction passes when frictionless); "
                                         "R:P adds P friction passes, R@D sets the strain increment (e.g. "
                                         "4,4:1,6@0.005)."),
     mu: Optional[float] = typer.Option(None, "--mu", help="Friction, particles and walls, in both codes "
@@ -85,7 +86,7 @@ def accuracy(
         from ..fabrication import check_jitter
 
         check_jitter(ccx_jitter, "--ccx-jitter")
-    rings = ",".join(fixture_level_text(r) for r in FIXTURE_LEVELS) if rings is None else rings
+    rings = default_fixture_levels(mu) if rings is None else rings
     ring_levels = parse_fixture_levels(rings, mu) if specimen else []
     d = load_document(design_file, expect=("design",)) if design_file else make_design()
     mats = read_db(db)
@@ -200,8 +201,17 @@ def register(app: typer.Typer) -> None:
 
 
 #: the smallest strain increment a ``--rings`` level may ask for: 0.0005 is 400 increments to −0.2,
-#: already hours at 6 rings (the fine level is 0.005)
+#: already hours at 6 rings (the fine level is 0.01, the fourteenth session's 0.005)
 MIN_LEVEL_D_STRAIN = 0.0005
+
+
+def default_fixture_levels(mu: float) -> str:
+    """``--rings`` when not given: ``FIXTURE_LEVELS`` written out — without their friction passes
+    when μ = 0 (nothing to re-solve; a level that then repeats another is dropped)."""
+    levels = [fixture_level(lv) for lv in FIXTURE_LEVELS]
+    if mu == 0:
+        levels = [(r, 0, d) for r, _, d in levels]
+    return ",".join(dict.fromkeys(fixture_level_text(lv) for lv in levels))
 
 
 def parse_fixture_levels(text: str, mu: float) -> list:

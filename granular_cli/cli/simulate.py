@@ -97,7 +97,9 @@ def simulate(
                 "pairing over all hard discs, pattern match over the interior ones")
         from ..sim.accuracy import fixture_level_trust
 
-        c.print(fixture_level_trust(sc.resolution.rings, sc.loading.d_strain, sc.resolution.friction_passes)
+        other = " and ".join(w for w, on in (("arc contact samples", sc.resolution.contact_samples),
+                                              ("meshed hard discs", "deformable-hard" in result.effects)) if on)
+        c.print(fixture_level_trust(sc.resolution.rings, sc.loading.d_strain, sc.resolution.friction_passes, other)
                 + f"; the path branches with the seed (this run: {sc.seed}; rerun with granular scene --seed N)")
     if "deformable-hard" in result.effects:
         c.print("meshed hard discs (deformable-hard): pairing and the min hard gap read their centre nodes and "

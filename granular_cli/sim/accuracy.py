@@ -57,16 +57,18 @@ def level_label(rings: int, d_strain: float, passes: int = 0) -> str:
     return f"{rings} rings, Δε {d_strain:g}" + (f", {passes} friction pass{'es' if passes > 1 else ''}" if passes else "")
 
 
-def fixture_level_trust(rings: int, d_strain: float, passes: int = 0) -> str:
+def fixture_level_trust(rings: int, d_strain: float, passes: int = 0, other: str = "") -> str:
     """One sentence: how far a fixture scene at ``rings``, ``d_strain`` and ``passes`` friction
     passes was from CalculiX on the paper's specimen (``MEASURED_FIXTURE_LEVELS``), or that it was
-    not measured, with the levels that were."""
+    not measured, with the levels that were.  ``other``: what else the scene has that the
+    measured levels had not (e.g. "arc contact samples"), so that no figure is its own."""
     key = (int(rings), round(float(d_strain), 6), int(passes))
     where = "on the paper's specimen with μ = 0.1, against CalculiX 1.25 mm (docs/sim.md, \"Which level to pick\")"
-    if key in MEASURED_FIXTURE_LEVELS:
+    label = level_label(*key) + (f", with {other}" if other else "")
+    if key in MEASURED_FIXTURE_LEVELS and not other:
         return f"this level ({level_label(*key)}) was {MEASURED_FIXTURE_LEVELS[key]} RMS in σ_eng {where}"
     fine = (FIXTURE_FINE_RINGS, FIXTURE_FINE_D_STRAIN, FIXTURE_FINE_FRICTION_PASSES)
-    return (f"this level ({level_label(*key)}) was not measured against CalculiX; measured {where}: "
+    return (f"this level ({label}) was not measured against CalculiX; measured {where}: "
             f"4 rings, Δε 0.02 (the defaults) {MEASURED_FIXTURE_LEVELS[(4, 0.02, 0)]}, "
             f"{level_label(*fine)} (--fine) {MEASURED_FIXTURE_LEVELS[fine]}")
 

@@ -171,60 +171,61 @@ def step(state: NewtonState, energy_fn, max_step: float = np.inf) -> NewtonState
     floor = max(float(diag[free].mean()), 1e-30)
     D = np.maximum(diag, _FLOOR * floor)
     mu = state.mu
-    damped = H              # damped in place (its diagonal put back on return): no copy of the matrix
+    damped = H              # damped in place (its diagonal put back in the finally below): no copy
     factor = state.factor if state.factor is not None else Factor()
     boost = np.ones_like(h0)          # extra damping of the local points, this iteration
     local = np.zeros(len(h0) // 2, dtype=bool) if state.local is None else state.local[0::2]
     boosts = 0
-    while mu <= _MU_MAX:
-        damped.data[dpos] = h0 + mu * D * boost
-        try:
-            d = factor.solve(damped, -g)
-        except RuntimeError:                                # a zero or tiny pivot: damp more
-            d = None
-        if d is not None:                                   # finite: Factor checked its residual
-            d = np.where(free, d, 0.0)
-            slope = _dot(d, g)
-            # d·g > 0: H + μD is indefinite and d leans on a direction of negative
-            # curvature, uphill; −d goes down it, and the extension follows it out of
-            # the saddle in a few doublings (instead of many damped steps)
-            d = d if slope < 0 else -d
-            move = np.hypot(d[0::2], d[1::2])                  # how far each point moves
-            longest = float(move.max())
-            far_pts = (move > max_step) & local
-            if far_pts.any():
-                # a local point (a slipping disc's turn) too long: cut its step to max_step
-                # alone — raising μ for all would hold every other dof back for as long as
-                # it slips (200-iteration stalls); if the cut step no longer descends, damp
-                # those points alone (a numeric refactor: the pattern is unchanged)
-                scale = np.where(far_pts, max_step / np.maximum(move, 1e-300), 1.0)
-                cut = d * np.repeat(scale, 2)
-                if _dot(cut, g) < 0:
-                    # exactly max_step (move·max_step/move can round one ulp above it,
-                    # and the step would then be refused and μ raised for all)
-                    d, move, far_pts = cut, np.where(far_pts, max_step, move), np.zeros_like(far_pts)
-                    longest = float(move.max())
-            if far_pts.any() and boosts < _MAX_BOOSTS and not np.any((move > max_step) & ~local):
-                # (a non-local point too long as well: μ must rise for all anyway)
-                boosts += 1
-                far = np.repeat(far_pts, 2)
-                boost[far] *= np.repeat(2.0 * move / max_step, 2)[far]
-                continue
-            trial = None if longest > max_step else _line_search(
-                state, d, energy_fn, extend=mu > _MU_MIN or slope > 0, max_alpha=max_step / max(longest, 1e-300),
-                hessian_first=state.full)
-            if trial is not None:
-                H.data[dpos] = h0
-                xt, Et, gt, Ht, alpha, step_norm = trial
-                new_mu = max(mu / (10.0 * alpha), _MU_MIN) if alpha >= 1.0 else mu
-                return replace(state, x=xt, energy=Et, grad=np.where(free, gt, 0.0), mu=new_mu,
-                               iterations=state.iterations + 1, step_norm=step_norm, hess=Ht, full=alpha >= 1.0,
-                               factor=factor)
-        # no acceptable step (negative curvature: a node pressed on a convex
-        # hard disc, a buckling mode): damp hard at once rather than a decade at a time
-        mu = max(mu * 10.0, _MU_JUMP)
-    H.data[dpos] = h0
-    return replace(state, failed=True, iterations=state.iterations + 1, hess=H, factor=factor)
+    try:
+        while mu <= _MU_MAX:
+            damped.data[dpos] = h0 + mu * D * boost
+            try:
+                d = factor.solve(damped, -g)
+            except RuntimeError:                                # a zero or tiny pivot: damp more
+                d = None
+            if d is not None:                                   # finite: Factor checked its residual
+                d = np.where(free, d, 0.0)
+                slope = _dot(d, g)
+                # d·g > 0: H + μD is indefinite and d leans on a direction of negative
+                # curvature, uphill; −d goes down it, and the extension follows it out of
+                # the saddle in a few doublings (instead of many damped steps)
+                d = d if slope < 0 else -d
+                move = np.hypot(d[0::2], d[1::2])                  # how far each point moves
+                longest = float(move.max())
+                far_pts = (move > max_step) & local
+                if far_pts.any():
+                    # a local point (a slipping disc's turn) too long: cut its step to max_step
+                    # alone — raising μ for all would hold every other dof back for as long as
+                    # it slips (200-iteration stalls); if the cut step no longer descends, damp
+                    # those points alone (a numeric refactor: the pattern is unchanged)
+                    scale = np.where(far_pts, max_step / np.maximum(move, 1e-300), 1.0)
+                    cut = d * np.repeat(scale, 2)
+                    if _dot(cut, g) < 0:
+                        # exactly max_step (move·max_step/move can round one ulp above it,
+                        # and the step would then be refused and μ raised for all)
+                        d, move, far_pts = cut, np.where(far_pts, max_step, move), np.zeros_like(far_pts)
+                        longest = float(move.max())
+                if far_pts.any() and boosts < _MAX_BOOSTS and not np.any((move > max_step) & ~local):
+                    # (a non-local point too long as well: μ must rise for all anyway)
+                    boosts += 1
+                    far = np.repeat(far_pts, 2)
+                    boost[far] *= np.repeat(2.0 * move / max_step, 2)[far]
+                    continue
+                trial = None if longest > max_step else _line_search(
+                    state, d, energy_fn, extend=mu > _MU_MIN or slope > 0, max_alpha=max_step / max(longest, 1e-300),
+                    hessian_first=state.full)
+                if trial is not None:
+                    xt, Et, gt, Ht, alpha, step_norm = trial
+                    new_mu = max(mu / (10.0 * alpha), _MU_MIN) if alpha >= 1.0 else mu
+                    return replace(state, x=xt, energy=Et, grad=np.where(free, gt, 0.0), mu=new_mu,
+                                   iterations=state.iterations + 1, step_norm=step_norm, hess=Ht, full=alpha >= 1.0,
+                                   factor=factor)
+            # no acceptable step (negative curvature: a node pressed on a convex
+            # hard disc, a buckling mode): damp hard at once rather than a decade at a time
+            mu = max(mu * 10.0, _MU_JUMP)
+        return replace(state, failed=True, iterations=state.iterations + 1, hess=H, factor=factor)
+    finally:
+        H.data[dpos] = h0     # the diagonal put back, on every way out: H is the point's Hessian
 
 
 def _relaxed(x, relax):

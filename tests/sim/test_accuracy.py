@@ -109,6 +109,13 @@ def test_fixture_levels_parse_rings_and_friction_passes():
     # the default levels written out and read back are themselves (the CLI's default text)
     text = ",".join(fixture_level_text(lv) for lv in FIXTURE_LEVELS)
     assert [fixture_level(lv) for lv in parse_fixture_levels(text, 0.1)] == [fixture_level(lv) for lv in FIXTURE_LEVELS]
+    # the defaults without --rings: with friction the fine level's pass, frictionless none (and no error)
+    from granular_cli.cli.bench import default_fixture_levels
+
+    assert default_fixture_levels(0.1) == text
+    plain = default_fixture_levels(0.0)
+    assert ":" not in plain and all(p == 0 for _, p, _ in map(fixture_level, parse_fixture_levels(plain, 0.0)))
+    assert len(parse_fixture_levels(plain, 0.0)) == len({fixture_level(lv)[::2] for lv in FIXTURE_LEVELS})
     for bad, mu in (("4:1", 0.0), ("4:6", 0.1), ("17", 0.1), ("4:1:2", 0.1), ("", 0.1), ("a", 0.1),
                     ("4@0", 0.1), ("4@0.2", 0.1), ("4@nan", 0.1), ("4@x", 0.1), ("4@", 0.1), ("4:0@", 0.1),
                     ("4@1e-9", 0.1)):
@@ -155,5 +162,8 @@ def test_the_measured_fixture_levels_are_the_docs_table():
     fine = fixture_level_trust(5, 0.01, 1)
     assert "(5 rings, Δε 0.01, 1 friction pass) was median 8.3 %" in fine
     assert fine != fixture_level_trust(5, 0.01)                  # the pass is part of the level
+    # a measured level with something the measurements lacked (arc samples, meshed hard discs): no figure of its own
+    other = fixture_level_trust(5, 0.01, 1, other="arc contact samples")
+    assert "(5 rings, Δε 0.01, 1 friction pass, with arc contact samples) was not measured" in other
     lost = fixture_level_trust(7, 0.005)
     assert "was not measured" in lost and "5 rings, Δε 0.01, 1 friction pass (--fine) median 8.3 %" in lost

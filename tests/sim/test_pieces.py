@@ -503,3 +503,39 @@ def test_compiled_soft_contact_loop_is_the_numpy_model(seed, noise, order):
         Hb = sp.csr_matrix((b.hess[2], (b.hess[0], b.hess[1])), shape=(n, n)).toarray()
         np.testing.assert_allclose(Ha, Hb, rtol=0.0, atol=1e-12 * np.abs(Hb).max())
         assert np.array_equal(a.hess[0], b.hess[0]) and np.array_equal(a.hess[1], b.hess[1])   # the same triplets
+
+
+def test_a_newton_step_leaves_its_hessian_undamped_on_every_way_out():
+    """``minimiser.step`` damps the point's Hessian in place (no copy): its diagonal is put back
+    whether the step is accepted, fails (every damping refused: an energy that never descends)
+    or raises out of the line search — the values are those the energy gave, bit for bit."""
+    from dataclasses import replace
+
+    from granular_cli.sim import minimiser
+
+    A = sp.csc_matrix(np.array([[4.0, 1.0], [1.0, 3.0]]))
+    b = np.array([1.0, 2.0])
+
+    def quadratic(x, order):
+        return 0.5 * x @ (A @ x) - b @ x, A @ x - b, (A.copy() if order == 2 else None)
+
+    def never_lower(x, order):                           # the slope says down, the energy never falls
+        E, g, H = quadratic(x, order)
+        return (0.0 if not x.any() else 1.0 + float(x @ x)), g, H
+
+    def raising(x, order):
+        if x.any():
+            raise ValueError("an energy that fails away from its start")
+        return quadratic(x, order)
+
+    free = np.ones(2, dtype=bool)
+    for fn, outcome in ((quadratic, "accepted"), (never_lower, "failed"), (raising, "raised")):
+        state = minimiser.init(np.zeros(2), fn, free)
+        H = quadratic(np.zeros(2), 2)[2]
+        before = H.data.copy()
+        try:
+            s = minimiser.step(replace(state, hess=H), fn, max_step=10.0)
+            assert s.failed == (outcome == "failed")
+        except ValueError:
+            assert outcome == "raised"
+        np.testing.assert_array_equal(H.data, before)
