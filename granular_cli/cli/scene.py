@@ -51,7 +51,7 @@ def scene(
                                "the specimen deck's; 0 for a unit cell; 0 = none)."),
     fine: bool = typer.Option(False, "--fine", help="A fixture at the fine level: 5 rings, Δε = 0.01 and, with "
                               "friction, one friction pass (within 10 % of CalculiX on every seed measured of the "
-                              "paper's specimen with μ = 0.1, about 1.5x the defaults' time; --rings / --d-strain / "
+                              "paper's specimen with μ = 0.1, about 1.7x the defaults' time; --rings / --d-strain / "
                               "--friction-passes still override; docs/sim.md)."),
     seed: int = typer.Option(0, "--seed", help="Seed of the symmetry-breaking jitter and of the imperfections."),
     hard_particles: str = typer.Option("auto", "--hard-particles", help="auto: hard discs rigid when E_hard/E0_soft "

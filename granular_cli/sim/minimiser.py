@@ -39,12 +39,6 @@ _MU_MAX = 1e6
 _MU_JUMP = 1e-4
 _MAX_BOOSTS = 8     # rounds of damping the local points alone before μ is raised for all
 _FLOOR = 1e-3      # damping weight of a dof without stiffness, in units of the mean diagonal
-#: the extension's test: α = 2 is tried only where the slope at α = 1 is still this fraction of the
-#: slope at 0.  The secant model of E along d (curvature d·g(1) − d·g(0)) puts E(2) below E(1) when
-#: the fraction exceeds 1/3; contacts that open along d make the curve flatter than that model, so
-#: the bound is taken lower.  On the fine level's seed 0 (seventeenth session, a scratch count) 61
-#: of 296 extensions lowered the energy; 0.2 keeps 59 of those and skips 182 of the 235 that did not.
-_EXTEND_SLOPE = 0.2
 
 
 @dataclass(frozen=True)
@@ -246,9 +240,11 @@ def _line_search(state: NewtonState, d: np.ndarray, energy_fn, extend: bool, max
     Hessian when ``hessian_first``: after a full step the next is usually accepted too;
     after a cut one it often is not, and its Hessian would be wasted), extended
     (α = 2, 4, …) when ``extend``, the full step is accepted and the energy still falls
-    along d there steeply enough for α = 2 to be lower: d·g(1) < ``_EXTEND_SLOPE`` d·g(0)
-    (ninth session: d·g(1) < 0, 3.3–3.5 instead of 3.4–3.7 evaluations per iteration on the
-    specimen; seventeenth session: the bound, see ``_EXTEND_SLOPE``).
+    along d there (d·g(1) < 0: otherwise α = 2 would climb, and its evaluation is saved —
+    ninth session: 3.3–3.5 instead of 3.4–3.7 evaluations per iteration on the specimen;
+    seventeenth session: a tighter bound, d·g(1) < 0.2 d·g(0), saved 3 % of the fine level's
+    time but moved the defaults' path to −0.3 onto a branch that stiffens 2.7× instead of the
+    test's 3× — not kept).
     Returns (x, E, g, H or None, α, max |x_new − x|) or None."""
     x, slope = state.x, _dot(d, state.grad)
     alpha = 1.0
@@ -260,7 +256,7 @@ def _line_search(state: NewtonState, d: np.ndarray, energy_fn, extend: bool, max
             alpha *= 0.5
             continue
         if Et <= state.energy + _ARMIJO * alpha * slope:
-            if alpha == 1.0 and extend and _dot(d, np.where(state.free, gt, 0.0)) < _EXTEND_SLOPE * slope:
+            if alpha == 1.0 and extend and _dot(d, np.where(state.free, gt, 0.0)) < 0:
                 xt, Et, gt, alpha, Ht = _expand(x, d, xt, Et, gt, Ht, energy_fn, max_alpha, state.relax)
             return xt, Et, gt, Ht, alpha, float(np.max(np.abs(xt - x)))     # the move (relaxed turns too)
         alpha *= 0.5
