@@ -196,4 +196,3 @@ def _imperfections(doc, radius_scatter: float, position_scatter: float, seed: in
 
 def register(app: typer.Typer) -> None:
     app.command("scene")(scene)
-

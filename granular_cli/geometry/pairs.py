@@ -13,7 +13,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 from itertools import permutations
 
-
 from ..errors import PatternError
 from .families import FAMILIES, Family, family
 from .names import format_pair, parse_pair

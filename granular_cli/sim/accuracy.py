@@ -52,9 +52,14 @@ MEASURED_FIXTURE_LEVELS: dict[tuple[int, float, int], str] = {
 }
 
 
+def _passes_text(passes: int) -> str:
+    """", 1 friction pass", ", 2 friction passes", or "" for none."""
+    return f", {passes} friction pass{'es' if passes > 1 else ''}" if passes else ""
+
+
 def level_label(rings: int, d_strain: float, passes: int = 0) -> str:
     """A fixture level as docs/sim.md's table names it: "5 rings, Δε 0.01[, 1 friction pass]"."""
-    return f"{rings} rings, Δε {d_strain:g}" + (f", {passes} friction pass{'es' if passes > 1 else ''}" if passes else "")
+    return f"{rings} rings, Δε {d_strain:g}" + _passes_text(passes)
 
 
 def fixture_level_trust(rings: int, d_strain: float, passes: int = 0, other: str = "") -> str:
@@ -66,7 +71,7 @@ def fixture_level_trust(rings: int, d_strain: float, passes: int = 0, other: str
     where = "on the paper's specimen with μ = 0.1, against CalculiX 1.25 mm (docs/sim.md, \"Which level to pick\")"
     label = level_label(*key) + (f", with {other}" if other else "")
     if key in MEASURED_FIXTURE_LEVELS and not other:
-        return f"this level ({level_label(*key)}) was {MEASURED_FIXTURE_LEVELS[key]} RMS in σ_eng {where}"
+        return f"this level ({label}) was {MEASURED_FIXTURE_LEVELS[key]} RMS in σ_eng {where}"
     fine = (FIXTURE_FINE_RINGS, FIXTURE_FINE_D_STRAIN, FIXTURE_FINE_FRICTION_PASSES)
     return (f"this level ({label}) was not measured against CalculiX; measured {where}: "
             f"4 rings, Δε 0.02 (the defaults) {MEASURED_FIXTURE_LEVELS[(4, 0.02, 0)]}, "
@@ -182,8 +187,7 @@ def run_fixture_levels(specimen, soft, hard, *, strain: float = -0.2, mu: float 
     out = []
     for level in levels:
         rings, passes, d = fixture_level(level)
-        name = (f"built-in {rings} rings" + (f", {passes} friction pass{'es' if passes > 1 else ''}" if passes else "")
-                + (f", Δε {d:g}" if d is not None else ""))
+        name = f"built-in {rings} rings" + _passes_text(passes) + (f", Δε {d:g}" if d is not None else "")
         scene = scene_from_specimen(specimen, soft, hard, strain=strain, mu=mu, mu_wall=mu,
                                     **({} if d is None else {"d_strain": d}),
                                     resolution=SceneResolution(rings=rings, max_iterations=FIXTURE_MAX_ITERATIONS,

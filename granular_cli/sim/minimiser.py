@@ -165,16 +165,15 @@ def step(state: NewtonState, energy_fn, max_step: float = np.inf) -> NewtonState
     floor = max(float(diag[free].mean()), 1e-30)
     D = np.maximum(diag, _FLOOR * floor)
     mu = state.mu
-    damped = H              # damped in place (its diagonal put back in the finally below): no copy
     factor = state.factor if state.factor is not None else Factor()
     boost = np.ones_like(h0)          # extra damping of the local points, this iteration
     local = np.zeros(len(h0) // 2, dtype=bool) if state.local is None else state.local[0::2]
     boosts = 0
     try:
         while mu <= _MU_MAX:
-            damped.data[dpos] = h0 + mu * D * boost
+            H.data[dpos] = h0 + mu * D * boost        # damped in place, put back in the finally: no copy
             try:
-                d = factor.solve(damped, -g)
+                d = factor.solve(H, -g)
             except RuntimeError:                                # a zero or tiny pivot: damp more
                 d = None
             if d is not None:                                   # finite: Factor checked its residual

@@ -17,8 +17,7 @@ from ..errors import InputError
 from .scene import check_friction, check_hard_particles, check_hold, scene_material
 
 __all__ = ["scene_from_specimen", "FIXTURE_RINGS", "FIXTURE_MAX_ITERATIONS", "FIXTURE_D_STRAIN", "FIXTURE_HOLD_STRAIN",
-           "FIXTURE_FINE_RINGS", "FIXTURE_FINE_D_STRAIN",
-           "FIXTURE_FINE_FRICTION_PASSES"]
+           "FIXTURE_FINE_RINGS", "FIXTURE_FINE_D_STRAIN", "FIXTURE_FINE_FRICTION_PASSES"]
 
 #: Newton iterations per increment in a fixture scene: the finite specimen has floppy
 #: (mechanism) modes at small strain — its discs slide at the walls and roll on each other —
