@@ -13,7 +13,7 @@ import numpy as np
 
 from .evaluation import Evaluation, block_triplets, point_dofs
 from .hyperelastic import _L3_MAXIT, _L3_TOL, MooneyRivlinPS
-from .kernels import element_loop
+from .kernels import element_loop, element_stiffness
 from .effects import plane_stress_material
 from .layout import Layout
 
@@ -69,7 +69,9 @@ class SoftElasticity:
         self._rows, self._cols, _ = block_triplets(self.dofs, np.zeros((len(tri), 6, 6)))   # fixed connectivity
         self._dof_flat = self.dofs.ravel()
         self._l3 = None
-        self._l3_lin = None           # (m, 4) the compiled loop's λ3 linearisation (kernels.element_loop)
+        self._l3_lin = None           # (m, 5) the compiled loop's λ3 linearisation (kernels.element_loop)
+        self._w = np.empty((len(tri), 5))   # the loop's (W_a, W_j, W_aa, W_aj, W_jj) per element, at _last's x
+        self._last = None             # (x, energy, grad) of the last compiled evaluation, or None
 
     def deformation(self, x: np.ndarray) -> np.ndarray:
         """(m, 2, 2) element deformation gradients for positions x (n_points, 2)."""
@@ -78,18 +80,33 @@ class SoftElasticity:
     def evaluate(self, x: np.ndarray, F_bar: np.ndarray, order: int = 2, out=None) -> Evaluation:
         """The compiled element loop (``kernels.element_loop``).  ``out`` = (data, slots): the
         Hessian's CSC values and this piece's slots in them — the blocks are added there
-        (``System``'s assembly) and the Evaluation's hess carries no values (rows, cols, None)."""
+        (``System``'s assembly) and the Evaluation's hess carries no values (rows, cols, None).
+
+        At order 2 at the very x of the last evaluation (a line search's accepted point, whose
+        Hessian the next Newton step asks for) only the stiffness is computed
+        (``kernels.element_stiffness``, from the derivatives that evaluation left): the same
+        energy, gradient and blocks, without the λ3 Newton and the gradient again."""
         if self._l3 is None or self._l3_lin is None:
             self._l3 = np.ones(len(self.tri)) if self._l3 is None else self._l3
-            self._l3_lin = np.zeros((len(self.tri), 4))       # no linearisation yet
-        assert len(self._l3) == len(self.tri) and self._l3_lin.shape == (len(self.tri), 4)
-        c, E = self.material._table
-        U0 = 3.0 * (self.material.C10 + self.material.C01)               # U's monomials at F = I
-        energy, grad, K, jmin = element_loop(np.ascontiguousarray(x, dtype=float), self.tri, self.dN, self.area, c, E,
-                                             self._thirds, U0, self.material.D1, self._l3, self._l3_lin, order, _L3_TOL, _L3_MAXIT,
-                                             self.n_dof, *(_NO_SINK if out is None else (out[1], out[0])))
-        if jmin <= 0.0:
-            raise FloatingPointError(f"element inverted: det F = {jmin:.3g} ≤ 0")
+            self._l3_lin = np.zeros((len(self.tri), 5))       # no linearisation yet
+            self._last = None
+        assert len(self._l3) == len(self.tri) and self._l3_lin.shape == (len(self.tri), 5)
+        x = np.ascontiguousarray(x, dtype=float)
+        slots, data = _NO_SINK if out is None else (out[1], out[0])
+        last = self._last
+        if order >= 2 and last is not None and np.array_equal(x, last[0]):
+            K = element_stiffness(x, self.tri, self.dN, self.area, self._w, slots, data)
+            energy, grad = last[1], last[2]
+        else:
+            self._last = None                                 # _w is rewritten: valid only if the loop ends
+            c, E = self.material._table
+            U0 = 3.0 * (self.material.C10 + self.material.C01)           # U's monomials at F = I
+            energy, grad, K, jmin = element_loop(x, self.tri, self.dN, self.area, c, E, self._thirds, U0,
+                                                 self.material.D1, self._l3, self._l3_lin, order, _L3_TOL,
+                                                 _L3_MAXIT, self.n_dof, slots, data, self._w)
+            if jmin <= 0.0:
+                raise FloatingPointError(f"element inverted: det F = {jmin:.3g} ≤ 0")
+            self._last = (x.copy(), energy, grad)
         hess = (self._rows, self._cols, None if out is not None else K.reshape(-1)) if order >= 2 else None
         return Evaluation(energy, grad, hess, np.zeros((2, 2)))
 
@@ -98,7 +115,7 @@ class SoftElasticity:
         reference the compiled loop is tested against."""
         F = self.deformation(x)
         W, P, A, l3 = self.material.response(F, order=order, l0=self._l3)
-        self._l3, self._l3_lin = l3, None
+        self._l3, self._l3_lin, self._last = l3, None, None
         energy = float(self.area @ W)
         ge = np.matmul(self.BT_area, P.reshape(-1, 4, 1))[..., 0]          # (m, 6)
         grad = np.bincount(self._dof_flat, weights=ge.ravel(), minlength=self.n_dof)

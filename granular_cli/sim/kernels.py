@@ -46,7 +46,7 @@ def _powers(c, P):
 
 @njit(cache=True, error_model="numpy")
 def element_loop(x, tri, dN, area, coef, expo, thirds, U0, D1, l3, l3_lin, order, l_tol, l_maxit, n_dof, slots,
-                 out):
+                 out, w):
     """Energy, gradient (n_dof,), element stiffness blocks (m, 36) (order 2; else (0, 36))
     and the smallest det F of the plane-stress Mooney–Rivlin triangles.
 
@@ -63,7 +63,7 @@ def element_loop(x, tri, dN, area, coef, expo, thirds, U0, D1, l3, l3_lin, order
     iteration; with the stiffness in two stages, 14 % faster per call with gradient only and
     20 % with the stiffness on the 5-ring specimen, minimum of 300 calls).
     D1 (1/MPa); l3 (m,): λ3 of the last evaluation,
-    overwritten with the new λ3; l3_lin (m, 4): that evaluation's (a, j, ∂λ3/∂a, ∂λ3/∂j)
+    overwritten with the new λ3; l3_lin (m, 5): that evaluation's (a, j, ∂λ3/∂a, ∂λ3/∂j, λ3^(1/3))
     (a ≤ 0: none yet), overwritten too.  The λ3 Newton starts from the last λ3 moved along
     its derivatives (implicit function theorem on ∂U/∂λ3 = 0) — error second order in the
     change of (a, j) — and stops on a residual below l_tol or a step below 1e-6 λ3 (Newton's
@@ -72,7 +72,13 @@ def element_loop(x, tri, dN, area, coef, expo, thirds, U0, D1, l3, l3_lin, order
     triangle to confirm a root the first had already found to 1e-12 — 11 % of the loop's time
     with the gradient, 9 % with the stiffness): one iteration, or two, instead of three or
     four.  On an inverted element (det F ≤ 0) the loop
-    stops and returns that det F as the smallest; the caller raises."""
+    stops and returns that det F as the smallest; the caller raises.
+
+    w (m, 5), overwritten at every order: each element's (W_a, W_j, W_aa, W_aj, W_jj) — U's
+    derivatives in (a, j) with λ3 eliminated — from which ``element_stiffness`` builds the
+    same blocks at the same x without the λ3 Newton, the monomials or the gradient (eighteenth
+    session: a line search accepts most points from an evaluation without the stiffness, and
+    the next Newton step needs it there)."""
     m = tri.shape[0]
     nk = coef.shape[0]
     k2 = 2.0 / D1
@@ -115,13 +121,21 @@ def element_loop(x, tri, dN, area, coef, expo, thirds, U0, D1, l3, l3_lin, order
         # gives is within 2× of 1 (U's bulk term keeps it near 1); else λ3 = 1/j (j λ3 = 1) —
         # a λ3 left by a nearly flat element of a rejected trial (≈ 1e18) is never a start
         l = l3[e]
-        if l3_lin[e, 0] > 0.0:
-            l = l + l3_lin[e, 2] * (aa - l3_lin[e, 0]) + l3_lin[e, 3] * (jj - l3_lin[e, 1])
+        warm = l3_lin[e, 0] > 0.0
+        if warm:
+            dl = l3_lin[e, 2] * (aa - l3_lin[e, 0]) + l3_lin[e, 3] * (jj - l3_lin[e, 1])
+            l = l + dl
         if not 0.5 < jj * l < 2.0:
-            l = 1.0 / jj
+            s = PJ[5]                          # l = 1/j, s = j^(-1/3)
+        elif warm:
+            # s moved along the same line (ds = dl / 3s²), not cbrt(l): a start needs no more,
+            # and the cube root was an eighth of the loop's time with the gradient (eighteenth
+            # session); the tangent lies above the concave cube root, so s stays > cbrt(l) > 0
+            s = l3_lin[e, 4] + dl / (3.0 * l3_lin[e, 4] * l3_lin[e, 4])
+        else:
+            s = np.cbrt(l)
         # λ3: Newton on ∂U/∂l = 0 in s = l^(1/3) (dl = 3 s² ds: to first order the step Newton on l takes;
         # from a cold start one iteration more, on average)
-        s = np.cbrt(l)
         for _ in range(l_maxit):
             _powers(s, PS)
             l = s * s * s
@@ -168,6 +182,7 @@ def element_loop(x, tri, dN, area, coef, expo, thirds, U0, D1, l3, l3_lin, order
         Hll = srr * il * il + k2 * jj * jj
         l3_lin[e, 0], l3_lin[e, 1] = aa, jj
         l3_lin[e, 2], l3_lin[e, 3] = -Hal / Hll, -Hjl / Hll
+        l3_lin[e, 4] = s
         energy += area[e] * U
         cof[0], cof[1], cof[2], cof[3] = F[3], -F[2], -F[1], F[0]
         # P = 2 W_a F + W_j cof F;  ∂W_e/∂x_a = A_e P ∇N_a
@@ -178,40 +193,73 @@ def element_loop(x, tri, dN, area, coef, expo, thirds, U0, D1, l3, l3_lin, order
                 for j in range(2):
                     gi += (2.0 * ga * F[2 * i + j] + gj * cof[2 * i + j]) * dN[e, a, j]
                 grad[2 * p + i] += area[e] * gi
-        if order < 2:
-            continue
         Haa = spp * ia * ia                      # (Hal, Hjl, Hll: above)
         Haj = spq * ia * ij
         Hjj = sqq * ij * ij + k2 * l * l
-        Waa = Haa - Hal * Hal / Hll
-        Waj = Haj - Hal * Hjl / Hll
-        Wjj = Hjj - Hjl * Hjl / Hll
-        for r in range(4):
-            dr = 2.0 * F[r]
-            for c in range(4):
-                dc = 2.0 * F[c]
-                A[r, c] = Waa * dr * dc + Waj * (dr * cof[c] + cof[r] * dc) + Wjj * cof[r] * cof[c]
-            A[r, r] += 2.0 * ga
-        # ∂cof/∂F: (F11, F22) and (F12, F21) pairs
-        A[0, 3] += gj
-        A[3, 0] += gj
-        A[1, 2] -= gj
-        A[2, 1] -= gj
-        # K_(2a+i)(2b+k) = A_e Σ_jl ∂N_a/∂X_j 𝔸_(2i+j)(2k+l) ∂N_b/∂X_l, by R_(2a+i)(2k+l) =
-        # A_e Σ_j ∂N_a/∂X_j 𝔸_(2i+j)(2k+l) first (48 products and 72 instead of 144)
-        for a in range(3):
-            for i in range(2):
-                for c in range(4):
-                    R[2 * a + i, c] = area[e] * (dN[e, a, 0] * A[2 * i, c] + dN[e, a, 1] * A[2 * i + 1, c])
-        for row in range(6):
-            for b in range(3):
-                for kk in range(2):
-                    v = R[row, 2 * kk] * dN[e, b, 0] + R[row, 2 * kk + 1] * dN[e, b, 1]
-                    if fused:
-                        out[slots[36 * e + 6 * row + 2 * b + kk]] += v
-                    else:
-                        K[e, 6 * row + 2 * b + kk] = v
+        w[e, 0], w[e, 1] = ga, gj
+        w[e, 2] = Haa - Hal * Hal / Hll
+        w[e, 3] = Haj - Hal * Hjl / Hll
+        w[e, 4] = Hjj - Hjl * Hjl / Hll
+        if order >= 2:
+            _stiffness_block(e, F, cof, w, dN, area, A, R, fused, slots, out, K)
     return energy, grad, K, jmin
+
+
+@njit(cache=True, error_model="numpy")
+def _stiffness_block(e, F, cof, w, dN, area, A, R, fused, slots, out, K):
+    """Element e's stiffness block from its F, cof F and w[e] (``element_loop``): 𝔸 = ∂P/∂F,
+    then K_(2a+i)(2b+k) = A_e Σ_jl ∂N_a/∂X_j 𝔸_(2i+j)(2k+l) ∂N_b/∂X_l, added to
+    ``out[slots[36 e + i]]`` when ``fused``, else written to K[e]."""
+    ga, gj, Waa, Waj, Wjj = w[e, 0], w[e, 1], w[e, 2], w[e, 3], w[e, 4]
+    for r in range(4):
+        dr = 2.0 * F[r]
+        for c in range(4):
+            dc = 2.0 * F[c]
+            A[r, c] = Waa * dr * dc + Waj * (dr * cof[c] + cof[r] * dc) + Wjj * cof[r] * cof[c]
+        A[r, r] += 2.0 * ga
+    # ∂cof/∂F: (F11, F22) and (F12, F21) pairs
+    A[0, 3] += gj
+    A[3, 0] += gj
+    A[1, 2] -= gj
+    A[2, 1] -= gj
+    # by R_(2a+i)(2k+l) = A_e Σ_j ∂N_a/∂X_j 𝔸_(2i+j)(2k+l) first (48 products and 72 instead of 144)
+    for a in range(3):
+        for i in range(2):
+            for c in range(4):
+                R[2 * a + i, c] = area[e] * (dN[e, a, 0] * A[2 * i, c] + dN[e, a, 1] * A[2 * i + 1, c])
+    for row in range(6):
+        for b in range(3):
+            for kk in range(2):
+                v = R[row, 2 * kk] * dN[e, b, 0] + R[row, 2 * kk + 1] * dN[e, b, 1]
+                if fused:
+                    out[slots[36 * e + 6 * row + 2 * b + kk]] += v
+                else:
+                    K[e, 6 * row + 2 * b + kk] = v
+
+
+@njit(cache=True, error_model="numpy")
+def element_stiffness(x, tri, dN, area, w, slots, out):
+    """The stiffness blocks of ``element_loop`` at order 2 — added into ``out[slots]`` if slots
+    are given, else returned (m, 36) — from the w that loop left at the same x (its λ3 and the
+    derivatives it eliminated): only F, 𝔸 and Bᵀ𝔸B per element, the same arithmetic."""
+    m = tri.shape[0]
+    fused = slots.shape[0] > 0
+    K = np.zeros((0 if fused else m, 36))
+    F = np.empty(4)
+    cof = np.empty(4)
+    A = np.empty((4, 4))
+    R = np.empty((6, 4))
+    for e in range(m):
+        for q in range(4):
+            F[q] = 0.0
+        for a in range(3):
+            p = tri[e, a]
+            for i in range(2):
+                for j in range(2):
+                    F[2 * i + j] += x[p, i] * dN[e, a, j]
+        cof[0], cof[1], cof[2], cof[3] = F[3], -F[2], -F[1], F[0]
+        _stiffness_block(e, F, cof, w, dN, area, A, R, fused, slots, out, K)
+    return K
 
 
 @njit(cache=True)
