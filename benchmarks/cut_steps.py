@@ -44,10 +44,10 @@ def main() -> None:
     excess = collections.defaultdict(list)
     search = minimiser._line_search
 
-    def watched(state, d, energy_fn, extend, max_alpha=np.inf, hessian_first=True):
-        trial = search(state, d, energy_fn, extend, max_alpha, hessian_first)
+    def watched(state, d, energy_fn, extend, max_alpha=np.inf):
+        trial = search(state, d, energy_fn, extend, max_alpha)
         system = systems[-1]
-        if trial is not None and trial[4] < 1.0 and system.F_bar[1, 1] - 1.0 < a.from_strain:
+        if trial is not None and trial[3] < 1.0 and system.F_bar[1, 1] - 1.0 < a.from_strain:
             n = len(state.x)
             before = system.evaluate(state.x.reshape(-1, 2), 2)
             after = system.evaluate((state.x + d).reshape(-1, 2), 1)

@@ -70,8 +70,8 @@ class SoftElasticity:
         self._dof_flat = self.dofs.ravel()
         self._l3 = None
         self._l3_lin = None           # (m, 5) the compiled loop's λ3 linearisation (kernels.element_loop)
-        self._w = np.empty((len(tri), 5))   # the loop's (W_a, W_j, W_aa, W_aj, W_jj) per element, at _last's x
-        self._last = None             # (x, energy, grad) of the last compiled evaluation, or None
+        self._w = np.empty((2, len(tri), 5))   # the loop's (W_a, W_j, W_aa, W_aj, W_jj) per element, two buffers
+        self._recent = []             # [(x, energy, grad, buffer)] of the last two compiled evaluations, newest last
 
     def deformation(self, x: np.ndarray) -> np.ndarray:
         """(m, 2, 2) element deformation gradients for positions x (n_points, 2)."""
@@ -82,31 +82,33 @@ class SoftElasticity:
         Hessian's CSC values and this piece's slots in them — the blocks are added there
         (``System``'s assembly) and the Evaluation's hess carries no values (rows, cols, None).
 
-        At order 2 at the very x of the last evaluation (a line search's accepted point, whose
-        Hessian the next Newton step asks for) only the stiffness is computed
-        (``kernels.element_stiffness``, from the derivatives that evaluation left): the same
-        energy, gradient and blocks, without the λ3 Newton and the gradient again."""
+        At order 2 at the very x of one of the last two evaluations (a line search's accepted
+        point — the last trial, or the full step before a refused extension — whose Hessian the
+        next Newton step asks for) only the stiffness is computed (``kernels.element_stiffness``,
+        from the derivatives that evaluation left): the same energy, gradient and blocks, without
+        the λ3 Newton and the gradient again."""
         if self._l3 is None or self._l3_lin is None:
             self._l3 = np.ones(len(self.tri)) if self._l3 is None else self._l3
             self._l3_lin = np.zeros((len(self.tri), 5))       # no linearisation yet
-            self._last = None
+            self._recent = []
         assert len(self._l3) == len(self.tri) and self._l3_lin.shape == (len(self.tri), 5)
         x = np.ascontiguousarray(x, dtype=float)
         slots, data = _NO_SINK if out is None else (out[1], out[0])
-        last = self._last
-        if order >= 2 and last is not None and np.array_equal(x, last[0]):
-            K = element_stiffness(x, self.tri, self.dN, self.area, self._w, slots, data)
-            energy, grad = last[1], last[2]
+        known = next((r for r in reversed(self._recent) if np.array_equal(x, r[0])), None) if order >= 2 else None
+        if known is not None:
+            K = element_stiffness(x, self.tri, self.dN, self.area, self._w[known[3]], slots, data)
+            energy, grad = known[1], known[2]
         else:
-            self._last = None                                 # _w is rewritten: valid only if the loop ends
+            k = 1 - self._recent[-1][3] if self._recent else 0          # the buffer the newest does not use
+            self._recent = [r for r in self._recent if r[3] != k]     # it is rewritten: valid only if the loop ends
             c, E = self.material._table
             U0 = 3.0 * (self.material.C10 + self.material.C01)           # U's monomials at F = I
             energy, grad, K, jmin = element_loop(x, self.tri, self.dN, self.area, c, E, self._thirds, U0,
                                                  self.material.D1, self._l3, self._l3_lin, order, _L3_TOL,
-                                                 _L3_MAXIT, self.n_dof, slots, data, self._w)
+                                                 _L3_MAXIT, self.n_dof, slots, data, self._w[k])
             if jmin <= 0.0:
                 raise FloatingPointError(f"element inverted: det F = {jmin:.3g} ≤ 0")
-            self._last = (x.copy(), energy, grad)
+            self._recent.append((x.copy(), energy, grad, k))
         hess = (self._rows, self._cols, None if out is not None else K.reshape(-1)) if order >= 2 else None
         return Evaluation(energy, grad, hess, np.zeros((2, 2)))
 
@@ -115,7 +117,7 @@ class SoftElasticity:
         reference the compiled loop is tested against."""
         F = self.deformation(x)
         W, P, A, l3 = self.material.response(F, order=order, l0=self._l3)
-        self._l3, self._l3_lin, self._last = l3, None, None
+        self._l3, self._l3_lin, self._recent = l3, None, []
         energy = float(self.area @ W)
         ge = np.matmul(self.BT_area, P.reshape(-1, 4, 1))[..., 0]          # (m, 6)
         grad = np.bincount(self._dof_flat, weights=ge.ravel(), minlength=self.n_dof)

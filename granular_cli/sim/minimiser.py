@@ -52,7 +52,7 @@ class NewtonState:
     step_norm: float = np.inf
     failed: bool = False      # no descent step could be found
     hess: sp.csc_matrix | None = field(default=None, repr=False)   # Hessian at x, if already known
-    full: bool = True         # the last step was a full one (α = 1): the next full step is likely accepted
+    full: bool = True         # the last step was a full one (α ≥ 1) — a record (benchmarks/iterations.py)
     factor: "Factor | None" = field(default=None, repr=False)   # kept across iterations (its pattern)
     local: np.ndarray | None = field(default=None, repr=False)  # (n,) bool: dofs cut alone when too long
     relax: object = field(default=None, repr=False)  # x -> a point of no higher energy or None (init)
@@ -146,9 +146,10 @@ class Factor:
 
 
 def step(state: NewtonState, energy_fn, max_step: float = np.inf) -> NewtonState:
-    """One damped Newton iteration.  After a full step the next full step's trial point is
-    evaluated with its Hessian (order 2): it is usually accepted, and the next iteration
-    then starts from it without evaluating the same point again.  No point moves more than ``max_step`` (mm)
+    """One damped Newton iteration.  Its Hessian is asked for (order 2) at the point the last
+    line search accepted, whose energy and gradient that search evaluated: the pieces that keep
+    what an evaluation leaves complete it there (``SoftElasticity``: the stiffness alone) instead
+    of evaluating the point again.  No point moves more than ``max_step`` (mm)
     in one iteration: a contact penalty only sees bodies that overlap, so a longer jump
     could carry a rigid disc clean through a soft one.  A disc's turn (its point's x = r·φ)
     is limited like a translation — an unlimited turn in slip flips sign every iteration —
@@ -205,13 +206,12 @@ def step(state: NewtonState, energy_fn, max_step: float = np.inf) -> NewtonState
                     boost[far] *= np.repeat(2.0 * move / max_step, 2)[far]
                     continue
                 trial = None if longest > max_step else _line_search(
-                    state, d, energy_fn, extend=mu > _MU_MIN or slope > 0, max_alpha=max_step / max(longest, 1e-300),
-                    hessian_first=state.full)
+                    state, d, energy_fn, extend=mu > _MU_MIN or slope > 0, max_alpha=max_step / max(longest, 1e-300))
                 if trial is not None:
-                    xt, Et, gt, Ht, alpha, step_norm = trial
+                    xt, Et, gt, alpha, step_norm = trial
                     new_mu = max(mu / (10.0 * alpha), _MU_MIN) if alpha >= 1.0 else mu
                     return replace(state, x=xt, energy=Et, grad=np.where(free, gt, 0.0), mu=new_mu,
-                                   iterations=state.iterations + 1, step_norm=step_norm, hess=Ht, full=alpha >= 1.0,
+                                   iterations=state.iterations + 1, step_norm=step_norm, hess=None, full=alpha >= 1.0,
                                    factor=factor)
             # no acceptable step (negative curvature: a node pressed on a convex
             # hard disc, a buckling mode): damp hard at once rather than a decade at a time
@@ -233,39 +233,39 @@ def _trial(x, alpha, d, relax):
     return _relaxed(x + alpha * d, relax)
 
 
-def _line_search(state: NewtonState, d: np.ndarray, energy_fn, extend: bool, max_alpha: float = np.inf,
-                 hessian_first: bool = True):
-    """Armijo backtracking along the descent direction d from α = 1 (evaluated with its
-    Hessian when ``hessian_first``: after a full step the next is usually accepted too;
-    after a cut one it often is not, and its Hessian would be wasted), extended
-    (α = 2, 4, …) when ``extend``, the full step is accepted and the energy still falls
-    along d there (d·g(1) < 0: otherwise α = 2 would climb, and its evaluation is saved —
-    ninth session: 3.3–3.5 instead of 3.4–3.7 evaluations per iteration on the specimen;
-    seventeenth session: a tighter bound, d·g(1) < 0.2 d·g(0), saved 3 % of the fine level's
-    time but moved the defaults' path to −0.3 onto a branch that stiffens 2.7× instead of the
-    test's 3× — not kept).
-    Returns (x, E, g, H or None, α, max |x_new − x|) or None."""
+def _line_search(state: NewtonState, d: np.ndarray, energy_fn, extend: bool, max_alpha: float = np.inf):
+    """Armijo backtracking along the descent direction d from α = 1, extended (α = 2, 4, …)
+    when ``extend``, the full step is accepted and the energy still falls along d there
+    (d·g(1) < 0: otherwise α = 2 would climb, and its evaluation is saved — ninth session:
+    3.3–3.5 instead of 3.4–3.7 evaluations per iteration on the specimen; seventeenth session:
+    a tighter bound, d·g(1) < 0.2 d·g(0), saved 3 % of the fine level's time but moved the
+    defaults' path to −0.3 onto a branch that stiffens 2.7× instead of the test's 3× — not
+    kept).  Every trial is evaluated without its Hessian (order 1): the next step asks for it
+    at the accepted point, and the elements complete it from this evaluation (eighteenth
+    session; until then the full step after a full step was evaluated with its Hessian, which
+    4 times in 10 was refused and wasted — the same path, 2–4 % slower on the fine level).
+    Returns (x, E, g, α, max |x_new − x|) or None."""
     x, slope = state.x, _dot(d, state.grad)
     alpha = 1.0
     for _ in range(12):
         xt = _trial(x, alpha, d, state.relax)
         try:
-            Et, gt, Ht = energy_fn(xt, 2 if alpha == 1.0 and hessian_first else 1)
+            Et, gt, _ = energy_fn(xt, 1)
         except FloatingPointError:  # an element inverted: shorten the step
             alpha *= 0.5
             continue
         if Et <= state.energy + _ARMIJO * alpha * slope:
             if alpha == 1.0 and extend and _dot(d, np.where(state.free, gt, 0.0)) < 0:
-                xt, Et, gt, alpha, Ht = _expand(x, d, xt, Et, gt, Ht, energy_fn, max_alpha, state.relax)
-            return xt, Et, gt, Ht, alpha, float(np.max(np.abs(xt - x)))     # the move (relaxed turns too)
+                xt, Et, gt, alpha = _expand(x, d, xt, Et, gt, energy_fn, max_alpha, state.relax)
+            return xt, Et, gt, alpha, float(np.max(np.abs(xt - x)))     # the move (relaxed turns too)
         alpha *= 0.5
     return None
 
 
-def _expand(x, d, x1, E1, g1, H1, energy_fn, max_alpha: float = np.inf, relax=None, max_doublings: int = 8):
+def _expand(x, d, x1, E1, g1, energy_fn, max_alpha: float = np.inf, relax=None, max_doublings: int = 8):
     """Try α = 2, 4, … ≤ max_alpha along d (x1: the accepted full step's point); returns
-    (x, E, g, α, Hessian at x or None)."""
-    best = (None, E1, g1, 1.0)
+    (x, E, g, α)."""
+    best = (x1, E1, g1, 1.0)
     alpha = 1.0
     for _ in range(max_doublings):
         alpha *= 2.0
@@ -279,6 +279,4 @@ def _expand(x, d, x1, E1, g1, H1, energy_fn, max_alpha: float = np.inf, relax=No
         if Et >= best[1]:
             break
         best = (xt, Et, gt, alpha)
-    if best[0] is None:
-        return x1, E1, g1, 1.0, H1
-    return (*best, None)
+    return best

@@ -174,16 +174,18 @@ def test_compiled_element_loop_warm_started_elsewhere_is_the_numpy_model(strain,
     assert np.abs(a.hess[2] - b.hess[2]).max() <= 1e-10 * np.abs(b.hess[2]).max()
 
 
-def test_stiffness_at_the_last_point_is_completed_not_evaluated_again():
-    """Order 2 at the very x of the last evaluation (a line search's accepted point) builds only
-    the stiffness, from the derivatives that evaluation left (kernels.element_stiffness): the
-    energy and gradient are that evaluation's own (no λ3 Newton again), and the blocks equal
-    bit for bit those of an order-2 evaluation from the same state — the same arithmetic on the
-    same numbers.  At any other x, and after a failed evaluation, it evaluates in full."""
+def test_stiffness_at_a_recent_point_is_completed_not_evaluated_again():
+    """Order 2 at the very x of one of the last two evaluations (a line search's accepted point:
+    its last trial, or the full step before a refused extension) builds only the stiffness, from
+    the derivatives that evaluation left (kernels.element_stiffness): the energy and gradient are
+    that evaluation's own (no λ3 Newton again), and the blocks equal bit for bit those of an
+    order-2 evaluation from the same state — the same arithmetic on the same numbers.  Older
+    points, and a point whose derivatives a failed evaluation overwrote, are evaluated in full."""
     system, x0, _ = _crowded_state()
     F = applied_gradient(30.0, -0.1)
-    x = x0 @ F.T + 0.02 * np.random.default_rng(5).standard_normal(x0.shape)
-    y = x + 0.01 * np.random.default_rng(6).standard_normal(x0.shape)
+    rng = np.random.default_rng(5)
+    x = x0 @ F.T + 0.02 * rng.standard_normal(x0.shape)
+    y, y2 = (x + 0.01 * rng.standard_normal(x0.shape) for _ in range(2))
     a, b = (type(system.pieces[0])(system.layout, system.pieces[0].material) for _ in range(2))
     for el in (a, b):
         el.evaluate(y, F, 1)                                  # the same warm state in both
@@ -194,25 +196,31 @@ def test_stiffness_at_the_last_point_is_completed_not_evaluated_again():
     assert np.array_equal(done.hess[2], full.hess[2])
     assert np.array_equal(done.grad, full.grad) and done.energy == full.energy
     ref = b.reference_evaluate(x, F, 2)
-    assert np.abs(done.hess[2] - ref.hess[2]).max() <= 1e-10 * np.abs(ref.hess[2]).max()
-    # elsewhere in between: a full evaluation at x, not the stale derivatives of y
+
+    def close(ev):
+        return (np.abs(ev.hess[2] - ref.hess[2]).max() <= 1e-10 * np.abs(ref.hess[2]).max()
+                and np.abs(ev.grad - ref.grad).max() <= 1e-10 * np.abs(ref.grad).max())
+
+    assert close(done)
+    a.evaluate(y, F, 1)                                       # one other point since: x still known
+    kept = a.evaluate(x, F, 2)
+    assert kept.grad is first.grad and close(kept)
     a.evaluate(y, F, 1)
+    a.evaluate(y2, F, 1)                                      # two: x evaluated in full
     again = a.evaluate(x, F, 2)
-    assert again.grad is not first.grad
-    assert np.abs(again.hess[2] - ref.hess[2]).max() <= 1e-10 * np.abs(ref.hess[2]).max()
-    # a failed evaluation: at y but with the last triangle turned inside out, the loop stops
-    # there with w rewritten for the elements before it
+    assert again.grad is not first.grad and close(again)
+    # a failed evaluation at y2 with the last triangle turned inside out: the loop stops there,
+    # having rewritten the derivatives of every element before it in the buffer x's were in
     t = a.tri[-1]
-    z = y.copy()
+    z = y2.copy()
     z[t[0]] = z[t[1]] + 10.0 * (z[t[2]] - z[t[1]])
     Fz = a.deformation(z).reshape(-1, 4)
     assert np.flatnonzero(Fz[:, 0] * Fz[:, 3] - Fz[:, 1] * Fz[:, 2] <= 0).min() > len(a.tri) // 2
     a.evaluate(x, F, 1)
+    a.evaluate(y, F, 1)
     with pytest.raises(FloatingPointError):
         a.evaluate(z, F, 1)
-    after = a.evaluate(x, F, 2)
-    assert np.abs(after.hess[2] - ref.hess[2]).max() <= 1e-10 * np.abs(ref.hess[2]).max()
-    assert np.abs(after.grad - ref.grad).max() <= 1e-10 * np.abs(ref.grad).max()
+    assert close(a.evaluate(x, F, 2))
 
 
 def test_compiled_element_loop_reports_an_inverted_element():
