@@ -125,12 +125,14 @@ class Friction:
     (contact piece, μ) — each piece has ``frictional_contacts(x, F̄)``."""
 
     name = "friction"
+    hessian_with_gradient = True    # its Hessian costs next to nothing more: System keeps it with the gradient
 
     def __init__(self, space, sources, eps: float):
         self.space, self.sources, self.eps = space, [(p, float(mu)) for p, mu in sources if mu > 0], float(eps)
         self.c = FrictionalContacts.empty()
         self.x0 = None
         self.s0 = np.zeros((0, 2))
+        self.version = 0          # raised by anchor and restore: the energy changed (System's kept Evaluations)
 
     def anchor(self, x0: np.ndarray, F0: np.ndarray, at_rest: bool = False, contacts_at=None) -> None:
         """Lag λ, t and the material points at the increment's start x0 (n_points, 2);
@@ -145,6 +147,7 @@ class Friction:
                                                 for p, mu in self.sources])
         self.x0 = np.array(x0, dtype=float, copy=True)
         self.s0 = self.space.shifts(F0, self.c.n)
+        self.version += 1
 
     def lagged(self):
         """The lag as it stands (contacts, x0, their shifts), for ``restore``."""
@@ -152,6 +155,7 @@ class Friction:
 
     def restore(self, lag) -> None:
         self.c, self.x0, self.s0 = lag
+        self.version += 1
 
     def slip(self, x: np.ndarray, F_bar: np.ndarray) -> np.ndarray:
         """(k,) u_k, mm (compiled: ``kernels.friction_slip``; ``reference_slip`` is numpy)."""

@@ -108,6 +108,7 @@ class NodeCircleContact:
     it and the samples of the segment after it."""
 
     name = "contact"
+    hessian_with_gradient = True    # its Hessian costs next to nothing more: System keeps it with the gradient
 
     def __init__(self, layout: Layout, space: PeriodicCell, k_node: np.ndarray, margin: float, width: float,
                  samples: int = 0):
@@ -228,6 +229,7 @@ class HardHardContact:
     """Rigid hard disc against rigid hard disc (effect ``contact``)."""
 
     name = "contact"
+    hessian_with_gradient = True    # its Hessian costs next to nothing more: System keeps it with the gradient
 
     def __init__(self, layout: Layout, space: PeriodicCell, k: float, margin: float, width: float):
         self.layout, self.space, self.kk, self.margin, self.width = layout, space, k, margin, width

@@ -34,6 +34,7 @@ class NodeSegmentContact:
     (n_soft, nb) per body and node (meshed hard discs: their own material's scale)."""
 
     name = "contact"
+    hessian_with_gradient = True    # its Hessian costs next to nothing more: System keeps it with the gradient
 
     def __init__(self, layout: Layout, space: PeriodicCell, k_node: np.ndarray, margin: float, depth: float,
                  width: float):

@@ -59,6 +59,8 @@ class System:
     _base: "_HessianPattern | None" = field(default=None, repr=False)     # the fixed triplets' pattern
     _pattern: "_HessianPattern | None" = field(default=None, repr=False)  # this increment's (grown by contacts)
     _hint_due: bool = field(default=True, repr=False)   # the pieces' hints are not yet in the pattern
+    _recent: list = field(default_factory=list, repr=False)   # the last two points' kept Evaluations (evaluate)
+    _generation: int = field(default=0, repr=False)     # raised by refresh, anchor, hints_changed
 
     def refresh(self, x: np.ndarray) -> None:
         """Rebuild contact candidate lists at positions x (n_points, 2), once per increment."""
@@ -68,6 +70,7 @@ class System:
                 p.refresh(x, self.F_bar)
         self._x_ref = np.array(x, dtype=float, copy=True)
         self._hint_due = True                            # new candidates: their entries join the pattern
+        self._generation += 1
         self.timings[self.space.name] += time.perf_counter() - t0
 
     def anchor(self, x_start: np.ndarray, F_start: np.ndarray, at_rest: bool = False) -> None:
@@ -79,6 +82,7 @@ class System:
         whose contacts are tangent and carry no normal force.  Once per increment, before
         the lists are rebuilt for it; the Hessian's pattern starts again from the fixed one."""
         self._pattern, self._hint_due = None, True
+        self._generation += 1
         for p in self.pieces:
             if hasattr(p, "anchor"):
                 t0 = time.perf_counter()
@@ -95,16 +99,40 @@ class System:
 
     def evaluate(self, x: np.ndarray, order: int = 2, sink: dict | None = None):
         """Per-piece Evaluations at positions x (n_points, 2); ``sink`` {piece index: (data,
-        slots)}: those pieces add their Hessian blocks into data (``_sink``)."""
+        slots)}: those pieces add their Hessian blocks into data (``_sink``).
+
+        Pieces marked ``hessian_with_gradient`` (contacts, walls, friction: their Hessian costs
+        next to nothing beyond their gradient) are evaluated with it at either order, and their
+        Evaluations at the last two points are kept: asked for order 2 at one of those points —
+        a line search's accepted one, whose Hessian the next Newton step needs — they are not
+        evaluated again, unless something changed since (``_key``).  The elements keep what
+        they need themselves (``SoftElasticity``)."""
         if self.auto_refresh:
             self._keep_lists_valid(x)
+        key = self._key()
+        known = None
+        if order >= 2:
+            known = next((evs for k, xk, evs in reversed(self._recent) if k == key and np.array_equal(xk, x)), None)
         out = []
         for i, p in enumerate(self.pieces):
             t0 = time.perf_counter()
-            out.append(p.evaluate(x, self.F_bar, order) if sink is None or i not in sink
-                       else p.evaluate(x, self.F_bar, order, out=sink[i]))
+            if known is not None and known[i] is not None:
+                out.append(known[i])
+            elif sink is not None and i in sink:
+                out.append(p.evaluate(x, self.F_bar, order, out=sink[i]))
+            else:
+                out.append(p.evaluate(x, self.F_bar, max(order, 2) if getattr(p, "hessian_with_gradient", False)
+                                      else order))
             self.timings[p.name] += time.perf_counter() - t0
+        if known is None:
+            kept = [e if getattr(p, "hessian_with_gradient", False) else None for p, e in zip(self.pieces, out)]
+            self._recent = self._recent[-1:] + [(key, np.array(x, dtype=float, copy=True), kept)]
         return out
+
+    def _key(self) -> tuple:
+        """What a kept Evaluation depends on besides x: F̄, the lists and lags as they stand
+        (``_generation``), and the pieces' own ``version`` (a friction lag set or restored)."""
+        return (self._generation, self.F_bar.tobytes(), tuple(getattr(p, "version", 0) for p in self.pieces))
 
     def energy(self, xflat: np.ndarray, order: int = 2):
         """(energy, gradient (n_dof,), Hessian csc (n_dof, n_dof) or None); pinned dofs have
@@ -223,6 +251,7 @@ class System:
         """A piece's hint changed outside ``anchor`` and ``refresh`` (a friction pass re-lags the
         friction): the next Hessian's pattern takes it in."""
         self._hint_due = True
+        self._generation += 1
 
     def relax_turns(self, xflat: np.ndarray) -> np.ndarray | None:
         """The positions (n_dof,) with the hard discs' turns at the friction work's minimum

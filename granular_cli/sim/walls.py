@@ -38,6 +38,7 @@ class Walls:
     width : the smoothing width of the law (mm)."""
 
     name = "walls"
+    hessian_with_gradient = True    # its Hessian costs next to nothing more: System keeps it with the gradient
 
     def __init__(self, layout: Layout, space: FixtureSpace, k_soft, k_hard: float, width: float):
         self.layout, self.space, self.width = layout, space, width

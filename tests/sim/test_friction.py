@@ -318,3 +318,40 @@ def test_compiled_friction_loop_is_the_numpy_model(seed, scale, order):
         Ha = sp.csr_matrix((a.hess[2], (a.hess[0], a.hess[1])), shape=(n, n)).toarray()
         Hb = sp.csr_matrix((b.hess[2], (b.hess[0], b.hess[1])), shape=(n, n)).toarray()
         np.testing.assert_allclose(Ha, Hb, rtol=1e-12, atol=1e-12 * np.abs(Hb).max())
+
+
+def test_contact_hessians_are_kept_from_the_gradients_evaluation_until_the_energy_changes():
+    """System keeps the Evaluations of the pieces whose Hessian costs nothing beyond their
+    gradient (contacts, walls, friction: ``hessian_with_gradient``) at the last two points it
+    evaluated: the Newton step's order-2 call at a line search's accepted point reuses them —
+    the values an evaluation there gives afresh — and after a friction lag set or restored, a
+    refresh of the lists or another F̄ it evaluates them again."""
+    system, friction, y, F = _anchored(mu=0.3)
+    kept = [i for i, p in enumerate(system.pieces) if getattr(p, "hessian_with_gradient", False)]
+    fi = system.pieces.index(friction)
+    assert fi in kept and len(kept) >= 3
+    x = y + 1e-3 * np.random.default_rng(1).standard_normal(y.shape)       # slipped from the lag at y
+    first = system.evaluate(x, 1)
+    system.evaluate(y, 1)                                   # the last two points: x, then y
+    again = system.evaluate(x, 2)
+    assert all(again[i] is first[i] for i in kept)
+    for i in kept:
+        fresh = system.pieces[i].evaluate(x, F, 2)
+        assert fresh.energy == first[i].energy and np.array_equal(fresh.grad, first[i].grad)
+        assert (fresh.hess is None) == (first[i].hess is None)
+        if fresh.hess is not None:
+            assert all(np.array_equal(a, b) for a, b in zip(fresh.hess, first[i].hess))
+    assert first[fi].energy > 0.0                           # slipped: a lag anchored at x changes it
+    lag = friction.lagged()
+    friction.anchor(x, F)                                   # straight on the piece, as a friction pass does
+    moved = system.evaluate(x, 2)
+    assert moved[fi] is not first[fi] and moved[fi].energy != first[fi].energy
+    friction.restore(lag)
+    back = system.evaluate(x, 2)
+    assert back[fi] is not moved[fi] and back[fi].energy == first[fi].energy
+    before = system.evaluate(x, 1)
+    system.refresh(x)
+    assert all(system.evaluate(x, 2)[i] is not before[i] for i in kept)
+    before = system.evaluate(x, 1)
+    system.F_bar = applied_gradient(30.0, -0.44)
+    assert all(system.evaluate(x, 2)[i] is not before[i] for i in kept)
