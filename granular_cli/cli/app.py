@@ -6,6 +6,7 @@ that need them, so ``granular --help`` stays instant.
 
 from __future__ import annotations
 
+import gc
 import sys
 
 from .. import __version__, one_blas_thread
@@ -73,6 +74,18 @@ def _given_value(exc) -> str:
 
 def main() -> None:
     """Console-script entry point: one clear line on stderr and exit 2 for bad input."""
+    try:
+        _main()
+    finally:
+        # the process ends here: the collector's last passes over every object the imports
+        # made (numba's, scipy's: ≈ 0.2 s of a simulation's run, eighteenth session) free
+        # nothing the operating system does not free anyway — gc.freeze() leaves them to it.
+        # Every file is written and closed before this (granular_cli.files writes each one
+        # atomically; the materials database commits every statement).
+        gc.freeze()
+
+
+def _main() -> None:
     ex = _click_exceptions()
     try:
         rv = app(standalone_mode=False)
