@@ -78,39 +78,40 @@ class SoftElasticity:
         return np.matmul(np.swapaxes(x[self.tri], 1, 2), self.dN)     # F_ij = Σ_a x_ai ∂N_a/∂X_j
 
     def evaluate(self, x: np.ndarray, F_bar: np.ndarray, order: int = 2, out=None) -> Evaluation:
-        """The compiled element loop (``kernels.element_loop``).  ``out`` = (data, slots): the
-        Hessian's CSC values and this piece's slots in them — the blocks are added there
+        """The compiled element loop (``kernels.element_loop``) and, at order 2, the stiffness
+        from the derivatives it left (``kernels.element_stiffness``).  ``out`` = (data, slots):
+        the Hessian's CSC values and this piece's slots in them — the blocks are added there
         (``System``'s assembly) and the Evaluation's hess carries no values (rows, cols, None).
 
-        At order 2 at the very x of one of the last two evaluations (a line search's accepted
-        point — the last trial, or the full step before a refused extension — whose Hessian the
-        next Newton step asks for) only the stiffness is computed (``kernels.element_stiffness``,
-        from the derivatives that evaluation left): the same energy, gradient and blocks, without
-        the λ3 Newton and the gradient again."""
+        The last two evaluations' derivatives are kept: at order 2 at the very x of one of
+        them (a line search's accepted point — its last trial, or the full step before a
+        refused extension — whose Hessian the next Newton step asks for) only the stiffness is
+        computed, with that evaluation's energy and gradient."""
         if self._l3 is None or self._l3_lin is None:
             self._l3 = np.ones(len(self.tri)) if self._l3 is None else self._l3
             self._l3_lin = np.zeros((len(self.tri), 5))       # no linearisation yet
             self._recent = []
         assert len(self._l3) == len(self.tri) and self._l3_lin.shape == (len(self.tri), 5)
         x = np.ascontiguousarray(x, dtype=float)
-        slots, data = _NO_SINK if out is None else (out[1], out[0])
         known = next((r for r in reversed(self._recent) if np.array_equal(x, r[0])), None) if order >= 2 else None
-        if known is not None:
-            K = element_stiffness(x, self.tri, self.dN, self.area, self._w[known[3]], slots, data)
-            energy, grad = known[1], known[2]
-        else:
+        if known is None:
             k = 1 - self._recent[-1][3] if self._recent else 0          # the buffer the newest does not use
             self._recent = [r for r in self._recent if r[3] != k]     # it is rewritten: valid only if the loop ends
             c, E = self.material._table
             U0 = 3.0 * (self.material.C10 + self.material.C01)           # U's monomials at F = I
-            energy, grad, K, jmin = element_loop(x, self.tri, self.dN, self.area, c, E, self._thirds, U0,
-                                                 self.material.D1, self._l3, self._l3_lin, order, _L3_TOL,
-                                                 _L3_MAXIT, self.n_dof, slots, data, self._w[k])
+            energy, grad, jmin = element_loop(x, self.tri, self.dN, self.area, c, E, self._thirds, U0,
+                                              self.material.D1, self._l3, self._l3_lin, _L3_TOL, _L3_MAXIT,
+                                              self.n_dof, self._w[k])
             if jmin <= 0.0:
                 raise FloatingPointError(f"element inverted: det F = {jmin:.3g} ≤ 0")
-            self._recent.append((x.copy(), energy, grad, k))
-        hess = (self._rows, self._cols, None if out is not None else K.reshape(-1)) if order >= 2 else None
-        return Evaluation(energy, grad, hess, np.zeros((2, 2)))
+            known = (x.copy(), energy, grad, k)
+            self._recent.append(known)
+        hess = None
+        if order >= 2:
+            slots, data = _NO_SINK if out is None else (out[1], out[0])
+            K = element_stiffness(x, self.tri, self.dN, self.area, self._w[known[3]], slots, data)
+            hess = (self._rows, self._cols, None if out is not None else K.reshape(-1))
+        return Evaluation(known[1], known[2], hess, np.zeros((2, 2)))
 
     def reference_evaluate(self, x: np.ndarray, F_bar: np.ndarray, order: int = 2) -> Evaluation:
         """The same with numpy over all elements at once (``MooneyRivlinPS.response``): the

@@ -45,14 +45,9 @@ def _powers(c, P):
 
 
 @njit(cache=True, error_model="numpy")
-def element_loop(x, tri, dN, area, coef, expo, thirds, U0, D1, l3, l3_lin, order, l_tol, l_maxit, n_dof, slots,
-                 out, w):
-    """Energy, gradient (n_dof,), element stiffness blocks (m, 36) (order 2; else (0, 36))
-    and the smallest det F of the plane-stress Mooney–Rivlin triangles.
-
-    ``slots`` (m·36,) and ``out``: with order 2 and slots given, each block entry is added to
-    ``out[slots[36 e + i]]`` (the Hessian's CSC values, ``System``) in the order a scatter of the
-    blocks would add it, and no blocks are returned ((0, 36)); empty slots: the blocks.
+def element_loop(x, tri, dN, area, coef, expo, thirds, U0, D1, l3, l3_lin, l_tol, l_maxit, n_dof, w):
+    """Energy, gradient (n_dof,) and the smallest det F of the plane-stress Mooney–Rivlin
+    triangles, and in w what their stiffness needs (``element_stiffness``).
 
     x (n_points, 2); tri (m, 3); dN (m, 3, 2); area (m,); coef (k,), expo (k, 3): the
     monomials c a^p j^q l^r of U, U0 their value at F = I (3 (C10 + C01)); thirds (k, 3) int:
@@ -74,17 +69,15 @@ def element_loop(x, tri, dN, area, coef, expo, thirds, U0, D1, l3, l3_lin, order
     four.  On an inverted element (det F ≤ 0) the loop
     stops and returns that det F as the smallest; the caller raises.
 
-    w (m, 5), overwritten at every order: each element's (W_a, W_j, W_aa, W_aj, W_jj) — U's
-    derivatives in (a, j) with λ3 eliminated — from which ``element_stiffness`` builds the
-    same blocks at the same x without the λ3 Newton, the monomials or the gradient (eighteenth
-    session: a line search accepts most points from an evaluation without the stiffness, and
-    the next Newton step needs it there)."""
+    w (m, 5), overwritten: each element's (W_a, W_j, W_aa, W_aj, W_jj) — U's derivatives in
+    (a, j) with λ3 eliminated — from which ``element_stiffness`` builds the blocks at the same x
+    without the λ3 Newton, the monomials or the gradient (eighteenth session: until then this
+    loop built them too, at order 2; but a line search accepts most points from an evaluation
+    without the stiffness, and the next Newton step asks for it there)."""
     m = tri.shape[0]
     nk = coef.shape[0]
     k2 = 2.0 / D1
     grad = np.zeros(n_dof)
-    fused = order >= 2 and slots.shape[0] > 0
-    K = np.zeros((m if order >= 2 and not fused else 0, 36))
     energy = 0.0
     jmin = np.inf
     F = np.empty(4)
@@ -92,8 +85,6 @@ def element_loop(x, tri, dN, area, coef, expo, thirds, U0, D1, l3, l3_lin, order
     base = np.empty(nk)                        # c a^p j^q of each monomial, this element
     PJ = np.empty(13)
     PS = np.empty(13)
-    A = np.empty((4, 4))
-    R = np.empty((6, 4))
     s_floor = 0.1 ** (1.0 / 3.0)               # λ3 kept above a tenth of its last value, else halved
     s_half = 0.5 ** (1.0 / 3.0)
     for e in range(m):
@@ -110,7 +101,7 @@ def element_loop(x, tri, dN, area, coef, expo, thirds, U0, D1, l3, l3_lin, order
         if jj < jmin:
             jmin = jj
         if jj <= 0.0:
-            return energy, grad, K, jmin
+            return energy, grad, jmin
         _powers(np.cbrt(jj), PJ)
         for k in range(nk):
             b = coef[k] * PJ[6 + thirds[k, 1]]
@@ -200,65 +191,69 @@ def element_loop(x, tri, dN, area, coef, expo, thirds, U0, D1, l3, l3_lin, order
         w[e, 2] = Haa - Hal * Hal / Hll
         w[e, 3] = Haj - Hal * Hjl / Hll
         w[e, 4] = Hjj - Hjl * Hjl / Hll
-        if order >= 2:
-            _stiffness_block(e, F, cof, w, dN, area, A, R, fused, slots, out, K)
-    return energy, grad, K, jmin
-
-
-@njit(cache=True, error_model="numpy")
-def _stiffness_block(e, F, cof, w, dN, area, A, R, fused, slots, out, K):
-    """Element e's stiffness block from its F, cof F and w[e] (``element_loop``): 𝔸 = ∂P/∂F,
-    then K_(2a+i)(2b+k) = A_e Σ_jl ∂N_a/∂X_j 𝔸_(2i+j)(2k+l) ∂N_b/∂X_l, added to
-    ``out[slots[36 e + i]]`` when ``fused``, else written to K[e]."""
-    ga, gj, Waa, Waj, Wjj = w[e, 0], w[e, 1], w[e, 2], w[e, 3], w[e, 4]
-    for r in range(4):
-        dr = 2.0 * F[r]
-        for c in range(4):
-            dc = 2.0 * F[c]
-            A[r, c] = Waa * dr * dc + Waj * (dr * cof[c] + cof[r] * dc) + Wjj * cof[r] * cof[c]
-        A[r, r] += 2.0 * ga
-    # ∂cof/∂F: (F11, F22) and (F12, F21) pairs
-    A[0, 3] += gj
-    A[3, 0] += gj
-    A[1, 2] -= gj
-    A[2, 1] -= gj
-    # by R_(2a+i)(2k+l) = A_e Σ_j ∂N_a/∂X_j 𝔸_(2i+j)(2k+l) first (48 products and 72 instead of 144)
-    for a in range(3):
-        for i in range(2):
-            for c in range(4):
-                R[2 * a + i, c] = area[e] * (dN[e, a, 0] * A[2 * i, c] + dN[e, a, 1] * A[2 * i + 1, c])
-    for row in range(6):
-        for b in range(3):
-            for kk in range(2):
-                v = R[row, 2 * kk] * dN[e, b, 0] + R[row, 2 * kk + 1] * dN[e, b, 1]
-                if fused:
-                    out[slots[36 * e + 6 * row + 2 * b + kk]] += v
-                else:
-                    K[e, 6 * row + 2 * b + kk] = v
+    return energy, grad, jmin
 
 
 @njit(cache=True, error_model="numpy")
 def element_stiffness(x, tri, dN, area, w, slots, out):
-    """The stiffness blocks of ``element_loop`` at order 2 — added into ``out[slots]`` if slots
-    are given, else returned (m, 36) — from the w that loop left at the same x (its λ3 and the
-    derivatives it eliminated): only F, 𝔸 and Bᵀ𝔸B per element, the same arithmetic."""
+    """The elements' stiffness blocks at x from the w ``element_loop`` left there: added into
+    ``out[slots[36 e + i]]`` (the Hessian's CSC values, ``System``) if slots are given and no
+    blocks returned ((0, 36)), else returned (m, 36).  With 𝔸 = ∂P/∂F = W_aa (2F)⊗(2F) +
+    W_aj ((2F)⊗cof + cof⊗(2F)) + W_jj cof⊗cof + 2 W_a 𝕀 + W_j ∂cof/∂F, the block
+    A_e Σ_jl ∂N_a/∂X_j 𝔸_(ij)(kl) ∂N_b/∂X_l is, with u_ai = Σ_j 2F_ij ∂N_a/∂X_j and
+    v_ai = Σ_j cof_ij ∂N_a/∂X_j (the gradient's two halves),
+    A_e [W_aa u u + W_aj (u v + v u) + W_jj v v + δ_ik 2W_a ∇N_a·∇N_b + ε_ik W_j ∇N_a×∇N_b]
+    — its 21 distinct entries, each written to both triangles (eighteenth session: 0.40
+    against 0.63 ms on the 5-ring specimen for 𝔸 and Bᵀ𝔸B by products, the same to 3e-16)."""
     m = tri.shape[0]
     fused = slots.shape[0] > 0
     K = np.zeros((0 if fused else m, 36))
     F = np.empty(4)
-    cof = np.empty(4)
-    A = np.empty((4, 4))
-    R = np.empty((6, 4))
+    u, v, p, q = np.empty(6), np.empty(6), np.empty(6), np.empty(6)
     for e in range(m):
-        for q in range(4):
-            F[q] = 0.0
+        for c in range(4):
+            F[c] = 0.0
         for a in range(3):
-            p = tri[e, a]
+            pt = tri[e, a]
             for i in range(2):
                 for j in range(2):
-                    F[2 * i + j] += x[p, i] * dN[e, a, j]
-        cof[0], cof[1], cof[2], cof[3] = F[3], -F[2], -F[1], F[0]
-        _stiffness_block(e, F, cof, w, dN, area, A, R, fused, slots, out, K)
+                    F[2 * i + j] += x[pt, i] * dN[e, a, j]
+        ga, gj, Waa, Waj, Wjj = w[e, 0], w[e, 1], w[e, 2], w[e, 3], w[e, 4]
+        A = area[e]
+        for a in range(3):
+            d0, d1 = dN[e, a, 0], dN[e, a, 1]
+            u[2 * a] = 2.0 * (F[0] * d0 + F[1] * d1)
+            u[2 * a + 1] = 2.0 * (F[2] * d0 + F[3] * d1)
+            v[2 * a] = F[3] * d0 - F[2] * d1             # cof F's rows: (F11, −F10), (−F01, F00)
+            v[2 * a + 1] = F[0] * d1 - F[1] * d0
+        for r in range(6):
+            p[r] = A * (Waa * u[r] + Waj * v[r])
+            q[r] = A * (Waj * u[r] + Wjj * v[r])
+        g2, gjA = 2.0 * ga * A, gj * A
+        for a in range(3):
+            for b in range(a, 3):
+                G = g2 * (dN[e, a, 0] * dN[e, b, 0] + dN[e, a, 1] * dN[e, b, 1])
+                C = gjA * (dN[e, a, 0] * dN[e, b, 1] - dN[e, a, 1] * dN[e, b, 0])
+                for i in range(2):
+                    r = 2 * a + i
+                    for k in range(2):
+                        if b == a and k < i:
+                            continue                     # the diagonal block's lower half: its mirror
+                        c = 2 * b + k
+                        val = p[r] * u[c] + q[r] * v[c]
+                        if i == k:
+                            val += G
+                        elif i == 0:
+                            val += C
+                        else:
+                            val -= C
+                        if fused:
+                            out[slots[36 * e + 6 * r + c]] += val
+                            if r != c:
+                                out[slots[36 * e + 6 * c + r]] += val
+                        else:
+                            K[e, 6 * r + c] = val
+                            K[e, 6 * c + r] = val
     return K
 
 

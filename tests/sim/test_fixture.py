@@ -403,26 +403,37 @@ def test_paper_specimen_to_modest_strain_converges(specimen, mu):
 
 @pytest.mark.slow
 def test_paper_specimen_to_minus_0_3_is_stable_and_stiffens(specimen):
-    """Issue 7's stability list on the 111-part specimen (4 rings, the paper's μ = 0.1, Δε = 0.02, ≈ 15 s):
-    to ε = −0.3, every increment converged, no NaN, never tensile, no hard disc through another
-    (the penalty's penetration grows with the load: ≈ 0.01 mm at −0.3, 0.2 % of 2r), the energy
-    non-increasing within every increment; and the paper's σ–ε shape at the coarse points —
-    monotonic and stiffening: the tangent over the last 0.05 of strain (after the hard discs
-    pair up) at least 3× that over −0.05…−0.10 (measured ≈ 6×)."""
+    """Issue 7's stability list on the 111-part specimen (4 rings, the paper's μ = 0.1, Δε = 0.02,
+    ≈ 12 s a seed), on three seeds of the jitter: to ε = −0.3, every increment converged, no NaN,
+    never tensile, no hard disc through another (the penalty's penetration grows with the load:
+    ≈ 0.01 mm at −0.3, 0.2 % of 2r), the energy non-increasing within every increment; and the
+    paper's σ–ε shape at the coarse points — monotonic and stiffening: the tangent over the last
+    0.05 of strain (after the hard discs pair up) over that over −0.05…−0.10 at least 1.5× on
+    every seed and 3× on the median of the three.  Measured, seeds 0–7 (eighteenth session):
+    1.9, 7.0, 5.6, 4.4, 8.2, 5.9, 5.5, 5.3 — seed 0 takes a softer branch at large strain
+    (σ_eng(−0.3) −0.72 against −0.83 … −1.03 MPa).  Which seed takes which branch moves with
+    the arithmetic's rounding (the seventeenth session's runs put seed 0 at ≈ 6×, a change of
+    rounding at 2.7×), so one seed alone tests the branch, not the model."""
     res = SceneResolution(rings=4, max_iterations=200)
-    r = simulate(scene_from_specimen(specimen, SOFT, HARD, strain=-0.3, mu=0.1, mu_wall=0.1, resolution=res))
-    assert r.converged.all(), r.strain[~r.converged]
-    assert np.all(np.isfinite(r.stress_MPa)) and np.all(r.stress_MPa <= 1e-9)
-    assert np.all(r.min_hard_gap_mm > -0.01 * 4.8)
-    for hist in r.energy_histories:
-        for e in hist:
-            assert np.all(np.diff(e) <= 1e-12 * max(1.0, abs(e[0])))
-    def s(eps):                     # σ_eng at eps, linear between the increments (Δε = 0.02)
-        return float(np.interp(-eps, -np.concatenate([[0.0], r.strain]), np.concatenate([[0.0], r.stress_MPa])))
+    ratios = []
+    for seed in (0, 1, 2):
+        r = simulate(scene_from_specimen(specimen, SOFT, HARD, strain=-0.3, mu=0.1, mu_wall=0.1, resolution=res,
+                                         seed=seed))
+        assert r.converged.all(), (seed, r.strain[~r.converged])
+        assert np.all(np.isfinite(r.stress_MPa)) and np.all(r.stress_MPa <= 1e-9)
+        assert np.all(r.min_hard_gap_mm > -0.01 * 4.8)
+        for hist in r.energy_histories:
+            for e in hist:
+                assert np.all(np.diff(e) <= 1e-12 * max(1.0, abs(e[0])))
 
-    assert s(-0.3) < s(-0.2) < s(-0.1) < s(-0.05) <= 0.0
-    assert (s(-0.25) - s(-0.3)) > 3.0 * (s(-0.05) - s(-0.1))
-    assert r.order_parameter[-1] > 0.5                                  # the hard discs have paired up
+        def s(eps):                     # σ_eng at eps, linear between the increments (Δε = 0.02)
+            return float(np.interp(-eps, -np.concatenate([[0.0], r.strain]), np.concatenate([[0.0], r.stress_MPa])))
+
+        assert s(-0.3) < s(-0.2) < s(-0.1) < s(-0.05) <= 0.0, seed
+        ratios.append((s(-0.25) - s(-0.3)) / (s(-0.05) - s(-0.1)))
+        assert ratios[-1] >= 1.5, (seed, ratios)
+        assert r.order_parameter[-1] > 0.5, seed                          # the hard discs have paired up
+    assert np.median(ratios) >= 3.0, ratios
 
 
 @pytest.mark.parametrize("content", [None, "{not json", '{"model": "cell", "strain": [-0.1], "stress_MPa": [-0.1], '
