@@ -33,9 +33,9 @@ FIXTURE_LEVELS: tuple = ((3, 0, None), (4, 0, None), (5, 0, 0.01),
 
 #: what each fixture level measured against CalculiX on the paper's specimen (μ = 0.1, the decks'
 #: hold, RMS of σ_eng over −0.01 … −0.2 against the 1.25 mm run): (rings, Δε, friction passes) ->
-#: the figure, as docs/sim.md "Which level to pick" reports it (sixteenth and seventeenth sessions)
+#: the figure, as docs/sim.md "Which level to pick" reports it (sixteenth to eighteenth sessions)
 MEASURED_FIXTURE_LEVELS: dict[tuple[int, float, int], str] = {
-    (4, 0.02, 0): "median 11.9 % (11.3–20.5 %, seeds 0–7)",
+    (4, 0.02, 0): "median 12.1 % (11.3–20.5 %, seeds 0–7)",
     (4, 0.01, 0): "11.2–22.0 % (seeds 0–3)",
     (4, 0.01, 1): "9.7–11.3 % (seeds 0–3)",
     (4, 0.005, 0): "median 10.6 % (9.6–11.3 %, seeds 0–7)",
@@ -43,8 +43,8 @@ MEASURED_FIXTURE_LEVELS: dict[tuple[int, float, int], str] = {
     (5, 0.02, 0): "12.7–23.5 % (seeds 0–3)",
     (5, 0.02, 1): "8.4–23.1 % (seeds 0–3)",
     (5, 0.0125, 1): "8.0–8.8 % (seeds 0–3)",
-    (5, 0.01, 0): "median 10.5 % (10.1–10.9 %, seeds 0–7)",
-    (5, 0.01, 1): "median 8.2 % (8.1–8.6 %, seeds 0–7)",
+    (5, 0.01, 0): "median 10.5 % (10.1–10.8 %, seeds 0–7)",
+    (5, 0.01, 1): "median 8.3 % (8.1–8.6 %, seeds 0–7)",
     (5, 0.0075, 0): "median 10.5 % (8.5–11.2 %, seeds 0–7)",
     (5, 0.005, 0): "median 8.7 % (8.4–10.2 %, seeds 0–7)",
     (6, 0.01, 0): "13.5–15.0 % (seeds 0–3)",

@@ -160,10 +160,10 @@ def test_the_measured_fixture_levels_are_the_docs_table():
     assert len(rows) == len(MEASURED_FIXTURE_LEVELS)
     assert "was median 8.3 %" in fixture_level_trust(6, 0.005)
     fine = fixture_level_trust(5, 0.01, 1)
-    assert "(5 rings, Δε 0.01, 1 friction pass) was median 8.2 %" in fine
+    assert "(5 rings, Δε 0.01, 1 friction pass) was median 8.3 %" in fine
     assert fine != fixture_level_trust(5, 0.01)                  # the pass is part of the level
     # a measured level with something the measurements lacked (arc samples, meshed hard discs): no figure of its own
     other = fixture_level_trust(5, 0.01, 1, other="arc contact samples")
     assert "(5 rings, Δε 0.01, 1 friction pass, with arc contact samples) was not measured" in other
     lost = fixture_level_trust(7, 0.005)
-    assert "was not measured" in lost and "5 rings, Δε 0.01, 1 friction pass (--fine) median 8.2 %" in lost
+    assert "was not measured" in lost and "5 rings, Δε 0.01, 1 friction pass (--fine) median 8.3 %" in lost
