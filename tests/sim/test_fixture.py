@@ -710,3 +710,18 @@ def test_the_iterations_diagnostic_refuses_a_reference_without_centroids(tmp_pat
     p = subprocess.run([sys.executable, str(script), "--ccx", str(ref)], capture_output=True, text=True, timeout=120)
     assert p.returncode == 2 and p.stdout == ""
     assert "no parts' centroids" in p.stderr and "Traceback" not in p.stderr
+
+
+@pytest.mark.parametrize("args, word", [(["--runs", "0"], "--runs"), (["--seeds", "x"], "--seeds"),
+                                        (["--seeds", "3-1"], "--seeds"), (["--level", "huge"], "--level")])
+def test_the_specimen_cli_benchmark_refuses_bad_input(args, word):
+    """benchmarks/bench_specimen_cli.py: no runs, seeds that are not a range or list (or an empty
+    range), or an unknown level: one line on stderr naming the value, exit 2, before any scene."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_specimen_cli.py"
+    p = subprocess.run([sys.executable, str(script), *args], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and p.stdout == ""
+    assert word in p.stderr and "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1
