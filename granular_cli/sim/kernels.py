@@ -4,8 +4,9 @@
 The vectorised numpy version spends most of its time in call overhead: about fifty array
 operations on arrays of a few hundred to a few thousand triangles per evaluation.  This
 loop does the same arithmetic per triangle — deformation gradient, plane-stress λ3 by
-Newton on ∂U/∂λ3 = 0, the monomial derivatives, the Schur complement on λ3, P and the
-tangent, Bᵀ P and Bᵀ 𝔸 B — in one pass.  ``MooneyRivlinPS.response`` stays the
+Newton on ∂U/∂λ3 = 0, the monomial derivatives, the Schur complement on λ3, P and Bᵀ P — in
+one pass, and leaves what the tangent needs, from which ``element_stiffness`` builds Bᵀ 𝔸 B
+when a Newton step asks for it.  ``MooneyRivlinPS.response`` stays the
 reference: tests hold the two to 1e-10 relative.  ``cache=True`` keeps the machine code
 beside the module, so only the first run on a machine pays the compile (a few seconds).
 """
@@ -120,7 +121,7 @@ def element_loop(x, tri, dN, area, coef, expo, thirds, U0, D1, l3, l3_lin, l_tol
             s = PJ[5]                          # l = 1/j, s = j^(-1/3)
         elif warm:
             # s moved along the same line (ds = dl / 3s²), not cbrt(l): a start needs no more,
-            # and the cube root was an eighth of the loop's time with the gradient (eighteenth
+            # and the cube root was a tenth of the loop's time with the gradient (eighteenth
             # session); the tangent lies above the concave cube root, so s stays > cbrt(l) > 0
             s = l3_lin[e, 4] + dl / (3.0 * l3_lin[e, 4] * l3_lin[e, 4])
         else:
@@ -203,7 +204,7 @@ def element_stiffness(x, tri, dN, area, w, slots, out):
     A_e Σ_jl ∂N_a/∂X_j 𝔸_(ij)(kl) ∂N_b/∂X_l is, with u_ai = Σ_j 2F_ij ∂N_a/∂X_j and
     v_ai = Σ_j cof_ij ∂N_a/∂X_j (the gradient's two halves),
     A_e [W_aa u u + W_aj (u v + v u) + W_jj v v + δ_ik 2W_a ∇N_a·∇N_b + ε_ik W_j ∇N_a×∇N_b]
-    — its 21 distinct entries, each written to both triangles (eighteenth session: 0.40
+    — its 21 distinct entries, each written to both triangles (eighteenth session: 0.39
     against 0.63 ms on the 5-ring specimen for 𝔸 and Bᵀ𝔸B by products, the same to 3e-16)."""
     m = tri.shape[0]
     fused = slots.shape[0] > 0

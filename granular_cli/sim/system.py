@@ -113,19 +113,19 @@ class System:
         known = None
         if order >= 2:
             known = next((evs for k, xk, evs in reversed(self._recent) if k == key and np.array_equal(xk, x)), None)
-        out = []
+        out, kept = [], []
         for i, p in enumerate(self.pieces):
             t0 = time.perf_counter()
+            keep = getattr(p, "hessian_with_gradient", False)
             if known is not None and known[i] is not None:
                 out.append(known[i])
             elif sink is not None and i in sink:
                 out.append(p.evaluate(x, self.F_bar, order, out=sink[i]))
             else:
-                out.append(p.evaluate(x, self.F_bar, max(order, 2) if getattr(p, "hessian_with_gradient", False)
-                                      else order))
+                out.append(p.evaluate(x, self.F_bar, max(order, 2) if keep else order))
+            kept.append(out[-1] if keep else None)
             self.timings[p.name] += time.perf_counter() - t0
         if known is None:
-            kept = [e if getattr(p, "hessian_with_gradient", False) else None for p, e in zip(self.pieces, out)]
             self._recent = self._recent[-1:] + [(key, np.array(x, dtype=float, copy=True), kept)]
         return out
 
