@@ -10,10 +10,14 @@ import typer
 
 from ..documents import MAX_FRICTION_PASSES, MIN_STRAIN
 from ..errors import InputError, SolverError
-from ..sim.accuracy import FIXTURE_LEVELS, fixture_level, fixture_level_text
 from .common import PLOT_SUFFIXES, check_finite, check_suffix, console, err_console, print_json
 
 __all__ = ["register"]
+
+#: ``sim.accuracy.FIXTURE_LEVELS`` as ``--rings`` writes them, for the help text: importing the
+#: simulator (numba, scipy) to format it cost every command, ``granular --help`` included, 0.37 s
+#: of start-up (a test holds the two equal)
+FIXTURE_LEVELS_TEXT = "3,4,5@0.01,5:1@0.01"
 
 bench_app = typer.Typer(help="Benchmarks a user runs: what accuracy costs in time.", no_args_is_help=True)
 
@@ -28,7 +32,7 @@ def accuracy(
     specimen: bool = typer.Option(False, "--specimen", help="The design's 5×3 specimen in its fixture (the "
                                   "paper's 111 parts) instead of the periodic unit cell."),
     rings: Optional[str] = typer.Option(None, "--rings", help="With --specimen: the built-in levels, mesh rings "
-                                        f"per soft piece (default {','.join(fixture_level_text(r) for r in FIXTURE_LEVELS)}, without the "
+                                        f"per soft piece (default {FIXTURE_LEVELS_TEXT}, without the "
                                         "friction passes when frictionless); "
                                         "R:P adds P friction passes, R@D sets the strain increment (e.g. "
                                         "4,4:1,6@0.005)."),
@@ -208,6 +212,8 @@ MIN_LEVEL_D_STRAIN = 0.0005
 def default_fixture_levels(mu: float) -> str:
     """``--rings`` when not given: ``FIXTURE_LEVELS`` written out — without their friction passes
     when μ = 0 (nothing to re-solve; a level that then repeats another is dropped)."""
+    from ..sim.accuracy import FIXTURE_LEVELS, fixture_level, fixture_level_text
+
     levels = [fixture_level(lv) for lv in FIXTURE_LEVELS]
     if mu == 0:
         levels = [(r, 0, d) for r, _, d in levels]
