@@ -7,9 +7,12 @@ from typing import Optional
 
 import typer
 
-from .common import check_finite, console, err_console, parse_cells, print_json
+from .common import check_finite, check_suffix, console, err_console, parse_cells, print_json
 
 __all__ = ["register"]
+
+#: local Dask worker processes at most: each is a Python process with the simulator loaded
+MAX_WORKERS = 256
 
 
 def sweep(
@@ -45,8 +48,9 @@ def sweep(
     check_finite("--strain", strain)
     if engine not in ENGINES:
         raise InputError(f"--engine {engine!r} is unknown (valid: {', '.join(ENGINES)})")
-    if workers < 0:
-        raise InputError(f"--workers {workers} must be ≥ 0")
+    if not 0 <= workers <= MAX_WORKERS:
+        raise InputError(f"--workers {workers} is out of range; valid: 0 (serial) … {MAX_WORKERS} local processes "
+                         "(a larger cluster: --scheduler)")
     check_finite("--mesh", mesh, positive=True)
     if scheduler is not None and not decks_only:
         check_scheduler(scheduler)
@@ -65,9 +69,14 @@ def sweep(
             return print_json(info)
         return console().print(f"wrote {info['decks']} {dialect} decks, cases.txt, manifest.json and "
                                f"run_array.sbatch into {output}/  (submit: cd {output} && sbatch run_array.sbatch)")
+    check_suffix("-o", output, (".csv",), "the results of a sweep (or --decks-only and a folder)")
     if output.exists():
         check_writable(output, force=True)
-        ResultsFile(output).rows()      # a folder, binary or foreign file: one error before any case runs
+        results = ResultsFile(output)
+        results.rows()                  # a folder, binary, foreign or damaged file: one error before any case runs
+        if results.cut_off:
+            err_console().print(f"note: the last line of {output} was cut off (an interrupted write); "
+                                "its case runs again", soft_wrap=True)
     else:
         check_writable(output)
     # connect before the progress bar starts: an unreachable scheduler is one line on stderr

@@ -69,16 +69,32 @@ def write_decks(cases: list[Case], out: Path, *, dialect: str = "abaqus", mesh_m
     for c in cases:  # render all first: a bad case stops the run before any file exists
         deck = unit_cell_deck(case_design(c), cells=c.cells, mesh_mm=mesh_mm, dialect=dialect)
         rendered.append((deck_name(c), c, deck))
-    ensure_dir(out / "decks")
-    ensure_dir(out / "logs")  # Slurm opens the --output files before the script runs
-    manifest = []
-    for name, c, deck in rendered:
-        write_text(out / "decks" / f"{name}.inp", deck.text, force=force)
-        # the engine is the solver the deck is written for, not the sweep's --engine (no case runs here)
-        manifest.append({"job": name, "deck": f"decks/{name}.inp", **c.to_dict(),
-                         "engine": "abaqus" if dialect == "abaqus" else "calculix"})
-    write_text(out / "cases.txt", "".join(f"{name}\n" for name, _, _ in rendered), force=force)
-    write_text(out / "manifest.json", json.dumps({"dialect": dialect, "mesh_mm": mesh_mm, "cases": manifest},
-                                                 indent=2) + "\n", force=force)
-    write_text(out / "run_array.sbatch", slurm_script(len(rendered), dialect), force=force)
+    manifest = [{"job": name, "deck": f"decks/{name}.inp", **c.to_dict(),
+                 # the engine is the solver the deck is written for, not the sweep's --engine (no case runs here)
+                 "engine": "abaqus" if dialect == "abaqus" else "calculix"} for name, c, _ in rendered]
+    files = [(out / "decks" / f"{name}.inp", deck.text) for name, _, deck in rendered] + [
+        (out / "cases.txt", "".join(f"{name}\n" for name, _, _ in rendered)),
+        (out / "manifest.json", json.dumps({"dialect": dialect, "mesh_mm": mesh_mm, "cases": manifest}, indent=2) + "\n"),
+        (out / "run_array.sbatch", slurm_script(len(rendered), dialect))]
+    made_dirs = [d for d in (out, out / "decks", out / "logs") if not d.exists()]
+    written = []
+    try:
+        ensure_dir(out / "decks")
+        ensure_dir(out / "logs")  # Slurm opens the --output files before the script runs
+        for path, text in files:
+            existed = path.exists()
+            write_text(path, text, force=force)
+            if not existed:
+                written.append(path)
+    except BaseException:
+        # all or nothing on a failed write too (a full disk, a name the file system refuses):
+        # what this call created goes again; files it replaced under --force stay replaced
+        for path in written:
+            path.unlink(missing_ok=True)
+        for d in reversed(made_dirs):
+            try:
+                d.rmdir()
+            except OSError:
+                pass
+        raise
     return {"decks": len(rendered), "dialect": dialect, "folder": str(out)}

@@ -38,22 +38,36 @@ class Case:
         return d
 
 
+#: the most values one --chi or --theta may give: a sweep of more cases is a typo (a step of
+#: 1e-9 asked for a billion cases and filled the memory before the first ran)
+MAX_VALUES = 10_000
+
+#: θ, degrees: the compressive direction from horizontal, a direction of a line
+THETA_RANGE = (-180.0, 180.0)
+
+
 def parse_range(text: str, name: str = "--chi") -> list[float]:
-    """``LO:HI:STEP`` (inclusive of HI when it falls on the grid), ``a,b,c``, or one value."""
+    """``LO:HI:STEP`` (inclusive of HI when it falls on the grid), ``a,b,c``, or one value; at
+    most ``MAX_VALUES`` of them."""
     try:
         if ":" in text:
             lo, hi, step = (float(x) for x in text.split(":"))
             if not all(map(math.isfinite, (lo, hi, step))) or step <= 0 or hi < lo:
                 raise ValueError
             n = int(math.floor((hi - lo) / step + 1e-9)) + 1
+            if n > MAX_VALUES:
+                raise InputError(f"{name} = {text!r} gives {n:.3g} values; valid: at most {MAX_VALUES} "
+                                 "(a larger STEP or a narrower range)")
             return [round(lo + k * step, 12) for k in range(n)]
         vals = [float(x) for x in text.split(",")]
-        if not all(map(math.isfinite, vals)):
+        if not all(map(math.isfinite, vals)) or len(vals) > MAX_VALUES:
             raise ValueError
         return vals
+    except InputError:
+        raise
     except ValueError:
         raise InputError(f"{name} = {text!r} is not LO:HI:STEP with STEP > 0 and HI ≥ LO, "
-                         "nor a comma-separated list of numbers") from None
+                         f"nor a comma-separated list of at most {MAX_VALUES} numbers") from None
 
 
 def make_cases(pair: str, chis: list[float], *, strain: float, engine: str,
@@ -78,6 +92,10 @@ def make_cases(pair: str, chis: list[float], *, strain: float, engine: str,
 
     if engine != "geometry":                                      # the geometry engine builds no cell
         check_unit_cell_size(*cells, len(p.initial.kinds))         # else every case would fail (or swap) on its own
+    lo, hi = THETA_RANGE
+    bad = [t for t in (thetas or []) if not lo <= t <= hi]
+    if bad:
+        raise InputError(f"--theta {bad[0]:g}° is out of range; valid: {lo:g} … {hi:g} degrees from horizontal")
     ths = thetas if thetas else [None]
     return [Case(p.name, float(c), float(strain), engine, None if t is None else float(t), tuple(cells), mesh_mm,
                  None if mu is None else float(mu))

@@ -25,6 +25,7 @@ class ResultsFile:
 
     def __init__(self, path: Path):
         self.path = Path(path)
+        self.cut_off = False            # rows() found a partial last line
         if self.path.exists():
             header = self._read_text(first_line=True).strip()
             if header and tuple(header.split(",")) != COLUMNS:
@@ -49,14 +50,27 @@ class ResultsFile:
                              f"{what}") from None
 
     def rows(self) -> list[dict]:
+        """The complete rows.  A partial last line (a run killed mid-write) is left out and
+        ``cut_off`` set — its case runs again, and the next append cuts it; any other row that
+        does not have the file's columns makes the file a damaged one: InputError naming its line."""
+        self.cut_off = False
         if not self.path.exists():
             return []
         text = self._read_text()
         if text and not text.endswith("\n"):  # killed mid-row: drop the partial line
             text = text[: text.rfind("\n") + 1]
+            self.cut_off = True
         out = []
-        for r in csv.DictReader(io.StringIO(text)):
-            if r.get("case_id") and r.get("error") is not None:
+        reader = csv.reader(io.StringIO(text))
+        for values in reader:
+            if reader.line_num == 1 or not values:
+                continue                                   # the header (checked on opening), a blank line
+            if len(values) != len(COLUMNS):
+                raise InputError(f"{str(self.path)!r} line {reader.line_num} has {len(values)} fields, not the "
+                                 f"{len(COLUMNS)} of a granular sweep results file; it was left untouched — "
+                                 "repair or remove that line, or give a new file name for a new sweep")
+            r = dict(zip(COLUMNS, values))
+            if r["case_id"]:
                 out.append(r)
         return out
 

@@ -41,3 +41,30 @@ def test_cli_decks_only_refuses_non_empty_folder(tmp_path):
     r = run_cli("sweep", "P8p-P7p", "--chi", "0.4", "--decks-only", "-o", out)
     assert r.returncode == 2 and "--force" in r.stderr
     assert (out / "keep.txt").read_text() == "mine" and not (out / "decks").exists()
+
+
+def test_a_failed_write_leaves_no_partial_folder(tmp_path, monkeypatch):
+    """All or nothing on writing too: the second deck's write fails (as a full disk would) and
+    nothing this call created is left — not the first deck, nor the folders."""
+    import granular_cli.files as files
+
+    cases = make_cases("P8'->P7'", [0.3, 0.4], strain=-0.2, engine="calculix")
+    real, calls = files.write_text, []
+
+    def failing(path, text, **kw):
+        calls.append(path)
+        if len(calls) == 2:
+            raise OSError(28, "No space left on device")
+        return real(path, text, **kw)
+
+    monkeypatch.setattr(files, "write_text", failing)
+    with pytest.raises(OSError):
+        write_decks(cases, tmp_path / "b", mesh_mm=1.5)
+    assert len(calls) == 2 and not (tmp_path / "b").exists()
+
+
+def test_theta_out_of_range_is_refused_before_any_deck(tmp_path):
+    out = tmp_path / "b"
+    r = run_cli("sweep", "P8p-P7p", "--chi", "0.3", "--theta", "0,1e300", "--decks-only", "-o", out)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--theta" in r.stderr and "-180" in r.stderr
+    assert not out.exists()

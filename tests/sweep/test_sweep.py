@@ -154,3 +154,44 @@ def test_sigkilled_sweep_resumes(tmp_path):
     assert stats["skipped"] == done and stats["ran"] == 6 - done
     ids = [row["case_id"] for row in ResultsFile(out).rows()]
     assert len(ids) == 6 and len(set(ids)) == 6
+
+
+@pytest.mark.parametrize("args,named", [
+    (["--chi", "0:1:1e-9"], "--chi"),                 # a billion cases: refused before any is made
+    (["--chi", "0.4", "--workers", "1000000"], "--workers"),
+    (["--chi", "0.4", "--theta", "400"], "--theta"),
+])
+def test_sweep_cli_refuses_sizes_past_their_limits_in_one_line(tmp_path, args, named):
+    from tests.conftest import run_cli
+
+    out = tmp_path / "r.csv"
+    r = run_cli("sweep", "P8p-P7p", *args, "--engine", "geometry", "-o", out)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and named in r.stderr and "valid" in r.stderr
+    assert not out.exists()
+
+
+def test_results_must_be_a_csv(tmp_path):
+    from tests.conftest import run_cli
+
+    r = run_cli("sweep", "P8p-P7p", "--chi", "0.4", "--engine", "geometry", "-o", tmp_path / "r.json")
+    assert r.returncode == 2 and ".csv" in r.stderr and not (tmp_path / "r.json").exists()
+
+
+def test_a_damaged_results_file_is_refused_and_left_as_it_was(tmp_path):
+    """A row without the file's columns (not a cut-off last line) is damage: one line naming the line,
+    exit 2, the file byte for byte as it was; a cut-off last line is noted and its case runs again."""
+    from tests.conftest import run_cli
+
+    out = tmp_path / "r.csv"
+    args = ("sweep", "P8p-P7p", "--chi", "0.3,0.4", "--engine", "geometry", "--workers", "0", "-o", out)
+    assert run_cli(*args).returncode == 0
+    good = out.read_bytes()
+    out.write_bytes(good + b"garbage,row\n")
+    r = run_cli(*args)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "line 4" in r.stderr
+    assert out.read_bytes() == good + b"garbage,row\n"
+    out.write_bytes(good[:-20])                       # the last row cut off mid-write
+    r = run_cli(*args)
+    assert r.returncode == 0 and "cut off" in r.stderr
+    rows = ResultsFile(out).rows()
+    assert len(rows) == 2 and len({row["case_id"] for row in rows}) == 2 and out.read_bytes().endswith(b"\n")
