@@ -58,6 +58,13 @@ def materials_from_document(doc: dict[str, Any], where: str) -> list[Material]:
                 out.append(parse_material(entry))
             except MaterialError as exc:
                 raise MaterialError(f"{where}, entry {i + 1}: {exc}") from None
+        seen = {}
+        for i, m in enumerate(out):
+            if m.name.casefold() in seen:
+                j = seen[m.name.casefold()]
+                raise MaterialError(f"{where}: entries {j + 1} ({out[j].name!r}) and {i + 1} ({m.name!r}) have the "
+                                    "same name (names ignore case); valid: one entry per name")
+            seen[m.name.casefold()] = i
         return out
     doc = {k: v for k, v in doc.items() if k not in {"contact", "schema_version", "exported_by"}}
     if not doc:

@@ -13,6 +13,7 @@ pydantic error) whose message names the field and the bound, e.g.
 from __future__ import annotations
 
 import math
+import unicodedata
 from typing import Annotated, Any, ClassVar, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
@@ -48,10 +49,18 @@ def format_validation_error(exc: ValidationError, name: Any = None, what: str = 
     return head + "; ".join(parts)
 
 
-class _MaterialBase(BaseModel):
-    """Fields every material shares; subclasses add their constitutive parameters."""
+#: the initial shear and bulk moduli a material may have, MPa: from a gel's kilopascal to past
+#: diamond's (G0; K0 beyond, for a nearly incompressible solid); outside it a number is a typo or a unit slip (a D1 of 1e300 gave K0 = 2e-300 MPa and
+#: ν0 = −1.0000, which designed and simulated to σ = 0 without a word)
+MODULUS_RANGE_MPA = {"G0": (1e-6, 1e7), "K0": (1e-6, 1e10)}     # K0: nearly incompressible ones reach 1e3 G0
 
-    model_config = ConfigDict(frozen=True, extra="forbid", str_strip_whitespace=True)
+
+class _MaterialBase(BaseModel):
+    """Fields every material shares; subclasses add their constitutive parameters.
+
+    Numbers must be numbers (strict: ``true`` or ``"100"`` are refused, not read as 1 and 100)."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", str_strip_whitespace=True, strict=True)
 
     #: names of the constitutive parameters (in the order a person reads them)
     PARAMETERS: ClassVar[tuple[str, ...]] = ()
@@ -68,10 +77,28 @@ class _MaterialBase(BaseModel):
         except ValidationError as exc:
             raise MaterialError(format_validation_error(exc, data.get("name"))) from None
 
+    @field_validator("name")
+    @classmethod
+    def _name(cls, v: str) -> str:
+        bad = next((c for c in v if unicodedata.category(c).startswith("C") or c in "/\\"), None)
+        if bad is not None:
+            raise ValueError(f"name {v!r} holds {bad!r}; valid: printable characters without / or \\ "
+                             "(a name is printed in reports and used in file names)")
+        return v
+
     @field_validator("density_g_cm3")
     @classmethod
     def _density(cls, v: float | None) -> float | None:
         return None if v is None else _positive("density_g_cm3", v)
+
+    @model_validator(mode="after")
+    def _moduli_in_range(self):
+        for what, value in (("G0", self.G0_MPa), ("K0", self.K0_MPa)):
+            lo, hi = MODULUS_RANGE_MPA[what]
+            if value > 0 and not lo <= value <= hi:        # ≤ 0: each model's own check names its fields
+                raise ValueError(f"initial {what} = {value:.4g} MPa from these parameters is outside "
+                                 f"{lo:g} … {hi:g} MPa (valid materials; check the units in the field names)")
+        return self
 
     @field_validator("source")
     @classmethod

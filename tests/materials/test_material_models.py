@@ -82,6 +82,15 @@ GOOD = {
         ("neo-hookean", "D1_per_MPa", -1.0, "D1_per_MPa = -1 must be > 0"),
         ("neo-hookean", "C10_MPa", "soft", "C10_MPa: Input should be a valid number"),
         ("neo-hookean", "E_MPa", 3.0, "E_MPa: Extra inputs are not permitted"),
+        # unphysical though each field is in its own range: K0 = 2/D1 = 2e-300 MPa (ν0 = −1.0000)
+        ("mooney-rivlin", "D1_per_MPa", 1e300, "initial K0 = 2e-300 MPa from these parameters is outside"),
+        ("neo-hookean", "C10_MPa", 1e-300, "initial G0 = 2e-300 MPa from these parameters is outside"),
+        ("linear-elastic", "E_MPa", 1.7e308, "initial G0 = 6.538e+307 MPa from these parameters is outside"),
+        # numbers must be numbers: not read as 1 and 100
+        ("linear-elastic", "E_MPa", True, "E_MPa: Input should be a valid number"),
+        ("linear-elastic", "E_MPa", "100", "E_MPa: Input should be a valid number"),
+        ("linear-elastic", "name", "a\x1b[31mRED", "holds '\\x1b'; valid: printable characters"),
+        ("linear-elastic", "name", "a/b", "holds '/'"),
     ],
 )
 def test_bad_entries_name_field_and_bound(model, field, value, expected):
@@ -91,7 +100,7 @@ def test_bad_entries_name_field_and_bound(model, field, value, expected):
         parse_material(data)
     msg = str(info.value)
     assert expected in msg
-    assert msg.startswith("material 'Bad': ")
+    assert msg.startswith(f"material {data['name']!r}: ")
     assert "\n" not in msg
 
 
@@ -145,3 +154,12 @@ def test_contact_pair_validation():
     assert c.kind == "particle-fixture" and friction("fixture-particle", [c]) == 0.3
     with pytest.raises(MaterialError, match="mu = -0.1 must be a finite number >= 0"):
         ContactPair(a="particle", b="fixture", mu=-0.1)
+
+
+def test_a_file_naming_one_material_twice_is_refused_with_both_entries():
+    from granular_cli.materials.catalogue import materials_from_document
+
+    doc = {"material": [dict(name="Soft", model="linear-elastic", E_MPa=10.0, nu=0.3),
+                        dict(name="soft", model="linear-elastic", E_MPa=20.0, nu=0.3)]}
+    with pytest.raises(MaterialError, match=r"entries 1 \('Soft'\) and 2 \('soft'\) have the same name"):
+        materials_from_document(doc, "two.toml")
