@@ -216,10 +216,10 @@ def remove(name: str = typer.Argument(..., help="A material you added."), db: Op
     Example:  granular materials remove my-rubber
     """
     with _open(db, reading=True) as d:      # a new database would hold nothing to remove
-        m = d.remove(name)
+        removed = d.remove(name)
     if json_out:
-        return print_json({"removed": m.name})
-    console().print(f"removed {m.name}")
+        return print_json({"removed": removed})
+    console().print(f"removed {removed}")
 
 
 @sub.command("export")

@@ -177,21 +177,21 @@ class MaterialsDB:
                 written.append(m.name)
         return written
 
-    def remove(self, name: str) -> Material:
-        """Remove a user material and return it; shipped materials are refused."""
+    def remove(self, name: str) -> str:
+        """Remove a user material and return its name; shipped materials are refused.  An entry
+        this version can no longer read (stored under older, looser checks) can still be removed."""
         key = str(name).strip().casefold()
         with self._write() as conn:
-            row = conn.execute("SELECT key, data, shipped FROM materials WHERE key = ?", (key,)).fetchone()
+            row = conn.execute("SELECT key, name, shipped FROM materials WHERE key = ?", (key,)).fetchone()
             if row is None:
                 raise MaterialError(self._unknown(name))
-            material = self._material(row[0], row[1])
             if row[2]:
                 raise MaterialError(
-                    f"{material.name!r} is a shipped material (materials/ catalogue) and cannot be removed; "
+                    f"{row[1]!r} is a shipped material (materials/ catalogue) and cannot be removed; "
                     "only materials added with 'granular materials add' can"
                 )
             conn.execute("DELETE FROM materials WHERE key = ?", (key,))
-        return material
+        return row[1]
 
     # -- schema and seeding ----------------------------------------------------------
     def _prepare(self, catalogue_dir: Path) -> None:

@@ -49,7 +49,7 @@ def test_add_list_remove_persist(db, tmp_path):
     assert db.get("RUBBER a").C10_MPa == 0.2 and not db.is_shipped("rubber a")
     with open_db(db.path) as again:  # persisted, seen by a second connection
         assert again.names() == ["DM60", "Rubber A", "VeroWhite"]
-    assert db.remove("rubber A").name == "Rubber A"
+    assert db.remove("rubber A") == "Rubber A"
     assert db.names() == ["DM60", "VeroWhite"]
     with pytest.raises(MaterialError, match="unknown material 'Rubber A'"):
         db.remove("Rubber A")
@@ -203,3 +203,19 @@ def test_two_processes_adding_100_each_end_with_200(tmp_path):
     user = [n for n in names if n.startswith(("alpha-", "beta-"))]
     assert len(user) == 200 and len(set(user)) == 200
     assert len(names) == 200 + len(shipped_materials())
+
+
+def test_an_entry_stored_under_looser_checks_reads_as_one_error_and_can_be_removed(db):
+    """An entry an older version stored that today's checks refuse (here K0 = 2e-300 MPa) is never
+    rewritten: reading it is one DatabaseError naming it, and it can still be removed."""
+    import json
+
+    from granular_cli.errors import DatabaseError
+
+    bad = {"name": "Old", "model": "neo-hookean", "C10_MPa": 0.2, "D1_per_MPa": 1e300}
+    with db._write() as conn:
+        conn.execute("INSERT INTO materials (key, name, model, data, shipped, added) VALUES (?, ?, ?, ?, 0, ?)",
+                     ("old", "Old", "neo-hookean", json.dumps(bad), "2026-01-01T00:00:00Z"))
+    with pytest.raises(DatabaseError, match="entry 'old' is unreadable"):
+        db.get("Old")
+    assert db.remove("old") == "Old" and "Old" not in db.names()
