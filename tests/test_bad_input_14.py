@@ -233,17 +233,28 @@ def test_design_model_refuses_absurd_sizes_in_memory(docs):
 
 
 @pytest.mark.parametrize("args, needles", [
-    (("deck", "abaqus", "{design}", "--mesh", "1e-6", "-o", "out.inp"), ("mesh size = 1e-06 mm", "e+14 elements")),
     (("deck", "abaqus", "{design}", "--cells", "1000x1000", "-o", "out.inp"), ("unit cell 1000x1000", "e+08 elements")),
-    (("deck", "gmsh", "{design}", "--mesh", "1e-3", "-o", "out.geo"), ("mesh size = 0.001 mm", "e+08 elements")),
-    (("deck", "abaqus", "{specimen}", "--model", "full", "--mesh", "1e-6", "-o", "out.inp"), ("specimen 2x2",)),
-    (("deck", "gmsh", "{specimen}", "--model", "full", "--mesh", "0.01", "-o", "out.geo"), ("specimen 2x2",)),
+    (("deck", "gmsh", "{design}", "--cells", "300x300", "-o", "out.geo"), ("unit cell 300x300", "elements")),
 ])
 def test_deck_refuses_too_many_elements(work, docs, args, needles):
     t = time.perf_counter()
     r = run_cli(*(a.format(**docs) for a in args), cwd=work)
     _one_line_error(r, *needles, "limit of 500,000")
     assert time.perf_counter() - t < 60, "refused before any meshing"
+    assert list(work.iterdir()) == []
+
+
+@pytest.mark.parametrize("args", [
+    ("deck", "abaqus", "{design}", "--mesh", "1e-6", "-o", "out.inp"),
+    ("deck", "gmsh", "{design}", "--mesh", "1e-3", "-o", "out.geo"),
+    ("deck", "abaqus", "{specimen}", "--model", "full", "--mesh", "0.08", "-o", "out.inp"),
+    ("sweep", "P8p-P7p", "--chi", "0.4", "--decks-only", "--mesh", "0.05", "-o", "decks"),
+])
+def test_deck_refuses_a_mesh_finer_than_gmsh_quads_the_discs(work, docs, args):
+    """Below 0.1 mm gmsh's recombination left triangles in the paper's discs (0.08 mm: exit 1 after
+    meshing); now one line before any work, naming the size and the smallest valid one."""
+    r = run_cli(*(a.format(**docs) for a in args), cwd=work)
+    _one_line_error(r, "--mesh = ", "0.1 or more")
     assert list(work.iterdir()) == []
 
 

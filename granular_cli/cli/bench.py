@@ -10,7 +10,7 @@ import typer
 
 from ..documents import MAX_FRICTION_PASSES, MIN_STRAIN
 from ..errors import InputError, SolverError
-from .common import PLOT_SUFFIXES, check_finite, check_suffix, console, err_console, print_json
+from .common import MIN_MESH_MM, PLOT_SUFFIXES, check_finite, check_suffix, console, err_console, print_json
 
 __all__ = ["register"]
 
@@ -76,12 +76,15 @@ def accuracy(
         check_writable(plot, force=force)
     if ccx_mesh is None:
         ccx_mesh = "2.5,1.8,1.25" if specimen else "1.2,0.6"
+    items = [s.strip() for s in ccx_mesh.split(",")] if ccx_mesh.strip() else []     # '' = no CalculiX level
     try:
-        sizes = [float(s) for s in ccx_mesh.split(",") if s.strip()]
+        sizes = [float(s) for s in items]
     except ValueError:
-        raise InputError(f"--ccx-mesh {ccx_mesh!r} is not a comma-separated list of sizes in mm") from None
-    if not all(math.isfinite(h) and h > 0 for h in sizes):
-        raise InputError(f"--ccx-mesh {ccx_mesh!r}: every size must be a positive number of mm")
+        raise InputError(f"--ccx-mesh {ccx_mesh!r} is not a comma-separated list of sizes in mm "
+                         f"(valid: e.g. 1.2,0.6, each {MIN_MESH_MM:g} mm or more; '' for none)") from None
+    if not all(math.isfinite(h) and h >= MIN_MESH_MM for h in sizes):
+        raise InputError(f"--ccx-mesh {ccx_mesh!r}: valid: sizes of {MIN_MESH_MM:g} mm or more (paper: 0.3), "
+                         "comma-separated; '' for none")
     if rings is not None and not specimen:
         raise InputError(f"--rings {rings!r} is for --specimen; the unit cell's levels are sim/accuracy.py's LEVELS")
     if ccx_jitter is not None and not specimen:
@@ -229,7 +232,7 @@ def parse_fixture_levels(text: str, mu: float) -> list:
     levels = []
     for item in (r.strip() for r in text.split(",")):
         if not item:
-            continue
+            raise InputError(f"--rings {text!r} has an empty level; valid: {valid}")
         head, at, step = item.partition("@")
         try:
             lv = [int(v) for v in head.split(":")]

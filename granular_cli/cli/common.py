@@ -80,6 +80,21 @@ def check_finite(name: str, value: float, *, positive: bool = False, valid: str 
     return value
 
 
+#: the finest FE mesh size a deck may ask for, mm: below it gmsh's recombination leaves triangles
+#: in the paper's discs (measured: 0.1 mm meshes, 0.08 mm does not), and the paper's own is 0.3 mm
+MIN_MESH_MM = 0.1
+
+
+def check_mesh(name: str, mesh: float) -> float:
+    """An FE mesh size (mm): finite and ≥ ``MIN_MESH_MM``, else ``InputError`` naming it."""
+    valid = f"a size in mm, {MIN_MESH_MM:g} or more, e.g. 1.0 (paper: 0.3)"
+    check_finite(name, mesh, positive=True, valid=valid)
+    if mesh < MIN_MESH_MM:
+        raise InputError(f"{name} = {mesh:g} mm is finer than gmsh meshes these discs with quadrilaterals; "
+                         f"valid: {valid}")
+    return mesh
+
+
 def check_ratio(chi: float) -> float:
     """``--chi`` as a radius ratio χ = r/R: a finite number in (0, 1], else ``InputError``."""
     check_finite("χ", chi, positive=True, valid="0 < χ ≤ 1")

@@ -8,7 +8,7 @@ from typing import Optional
 import typer
 
 from ..errors import InputError
-from .common import check_finite, check_suffix, console, err_console, parse_cells, print_json
+from .common import check_finite, check_mesh, check_suffix, console, err_console, parse_cells, print_json
 
 __all__ = ["register"]
 
@@ -62,7 +62,7 @@ def deck(
     m = model.strip().lower()
     if m not in _MODELS:
         raise InputError(f"--model {model!r} is not known; valid: {', '.join(_MODELS)}")
-    check_finite("--mesh", mesh, positive=True, valid="a size in mm, e.g. 1.0 (paper: 0.3)")
+    check_mesh("--mesh", mesh)
     if strain is not None:
         check_finite("--strain", strain)
     ncells = parse_cells(cells)

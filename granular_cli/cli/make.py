@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from .common import check_finite, console, err_console, parse_cells, print_json
+from .common import check_finite, check_mesh, console, err_console, parse_cells, print_json
 
 __all__ = ["register"]
 
@@ -43,7 +43,7 @@ def make(
 
     for name, v in (("χ", chi), ("R", radius), ("T", thickness), ("ε", strain)):
         check_finite(name, v)
-    check_finite("--mesh", mesh, positive=True, valid="a mesh size in mm, e.g. 1.0 (paper: 0.3)")
+    check_mesh("--mesh", mesh)
     if (width is None) != (height is None):
         raise InputError("--width and --height go together (or use --cells NxM)")
     if cells and width is not None:

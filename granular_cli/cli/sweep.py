@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from .common import check_finite, check_suffix, console, err_console, parse_cells, print_json
+from .common import check_finite, check_mesh, check_suffix, console, err_console, parse_cells, print_json
 
 __all__ = ["register"]
 
@@ -51,7 +51,7 @@ def sweep(
     if not 0 <= workers <= MAX_WORKERS:
         raise InputError(f"--workers {workers} is out of range; valid: 0 (serial) … {MAX_WORKERS} local processes "
                          "(a larger cluster: --scheduler)")
-    check_finite("--mesh", mesh, positive=True)
+    check_mesh("--mesh", mesh)
     if scheduler is not None and not decks_only:
         check_scheduler(scheduler)
     if db is not None:                    # only read: it must exist (else every case would fail on its own)

@@ -17,7 +17,8 @@ MISTAKES = [
     (("--radius", "-6"), "-6"),                              # a negative size
     (("--strain", "0.2"), "compressive"),                    # tension instead of compression
     (("--mesh", "-1"), "--mesh = -1"),                       # a negative mesh size
-    (("--mesh", "0.001"), "limit of 500,000"),               # a mesh no deck could hold
+    (("--mesh", "0.001"), "0.1 or more"),                    # finer than gmsh quads the discs
+    (("--mesh", "0.1"), "limit of 500,000"),                 # a mesh no deck could hold
 ]
 
 

@@ -61,6 +61,9 @@ def test_bench_accuracy_specimen_levels(tmp_path):
                                         (("--specimen", "--mu", "0", "--rings", "4:1"), "--rings"),
                                         (("--mu", "-0.1"), "--mu"), (("--mu", "nan"), "--mu"),
                                         (("--ccx-mesh", "1.2,-0.6"), "--ccx-mesh"),
+                                        (("--ccx-mesh", "1e-9"), "--ccx-mesh"),      # was refused after a run began
+                                        (("--ccx-mesh", "1,,2"), "--ccx-mesh"),      # an empty size was dropped
+                                        (("--specimen", "--rings", "3,,4"), "--rings"),
                                         (("--specimen", "--ccx-jitter", "-1e-3"), "jitter"),
                                         (("--specimen", "--ccx-jitter", "nan"), "jitter"),
                                         (("--specimen", "--ccx-jitter", "0.5"), "jitter"),
