@@ -7,6 +7,7 @@ Lengths in mm, angles in degrees, stresses in MPa.
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Annotated, Literal
 
@@ -30,6 +31,13 @@ MIN_SIZE_MM = 0.1
 MAX_SIZE_MM = 1000.0
 SIZE_RANGE = f"{MIN_SIZE_MM:g}–{MAX_SIZE_MM:g} mm"
 Size = Annotated[float, Field(ge=MIN_SIZE_MM, le=MAX_SIZE_MM)]
+
+#: coordinates a document may hold, mm (|x| ≤ 100 m): beyond, a hand-edited 1e300 reached the
+#: solvers and the mesher as an overflow (a singular matrix, an inverted element, a gmsh exception)
+MAX_COORD_MM = 1e5
+Coord = Annotated[float, Field(ge=-MAX_COORD_MM, le=MAX_COORD_MM)]
+Point = tuple[Coord, Coord]
+Radius = Annotated[float, Field(gt=0, le=MAX_SIZE_MM)]
 
 
 def _spanning(a1: tuple[float, float], a2: tuple[float, float], what: str) -> None:
@@ -55,9 +63,9 @@ class DiscDoc(BaseModel):
     model_config = DOCUMENT_CONFIG
 
     kind: Literal["L", "S"] = Field(description="L = large (soft), S = small (hard)")
-    x: float
-    y: float
-    radius: float = Field(gt=0)
+    x: Coord
+    y: Coord
+    radius: Radius
 
 
 class CellDoc(BaseModel):
@@ -67,8 +75,8 @@ class CellDoc(BaseModel):
 
     pattern: str
     branch: str
-    a1: tuple[float, float]
-    a2: tuple[float, float]
+    a1: Point
+    a2: Point
     discs: tuple[DiscDoc, ...] = Field(min_length=1)
     contacts: tuple[tuple[int, int, int, int], ...] = ()
     density: float = Field(gt=0, le=1)
@@ -190,11 +198,11 @@ class SpecimenPart(BaseModel):
     material: str
     kind: Literal["soft", "hard"]
     shape: Literal["full", "half", "segment", "polygon"]
-    centre: tuple[float, float] = Field(description="centre of the (uncut) disc; may lie outside the cavity")
-    radius: float = Field(gt=0)
+    centre: Point = Field(description="centre of the (uncut) disc; may lie outside the cavity")
+    radius: Radius
     height_mm: float = Field(gt=0, description="depth inside the cavity across the cut; 2·radius when full")
     area_mm2: float = Field(ge=0, description="exact area inside the cavity")
-    outline: tuple[tuple[float, float, float], ...] = Field(min_length=2)
+    outline: tuple[tuple[Coord, Coord, float], ...] = Field(min_length=2)
     dropped: Literal["", "hard", "thin"] = Field(
         "", description="why the piece is not printed: hard discs are never trimmed; thin = below min_piece_mm")
 
@@ -226,8 +234,8 @@ class Specimen(Document):
     rotation_deg: float = Field(description="rotation of the design's initial cell, 90° − θ")
     cells: tuple[Count, Count] = Field(description="rectangular periods along x and y")
     period_mm: tuple[Positive, Positive]
-    width_mm: float = Field(gt=0)
-    height_mm: float = Field(gt=0)
+    width_mm: float = Field(gt=0, le=MAX_COORD_MM)
+    height_mm: float = Field(gt=0, le=MAX_COORD_MM)
     thickness_mm: Size
     min_piece_mm: float = Field(ge=0)
     soft_material: str
@@ -237,6 +245,17 @@ class Specimen(Document):
     bill_of_materials: tuple[BomLine, ...]
     covered_fraction: float = Field(ge=0, description="area of the parts over the cavity area")
     warnings: tuple[str, ...] = ()
+
+    @model_validator(mode="after")
+    def _parts_meet_the_cavity(self) -> "Specimen":
+        for p in self.parts + self.dropped:
+            # the distance from the centre to the cavity [0, W] × [0, H] is under the radius: the disc meets it
+            dx = max(0.0, -p.centre[0], p.centre[0] - self.width_mm)
+            dy = max(0.0, -p.centre[1], p.centre[1] - self.height_mm)
+            if math.hypot(dx, dy) >= p.radius:
+                raise ValueError(f"part {p.id} (centre {list(p.centre)!r}, radius {p.radius:g} mm) lies outside the "
+                                 f"cavity [0, {self.width_mm:g}] × [0, {self.height_mm:g}] mm; valid: parts that meet it")
+        return self
 
 
 register_document("specimen", Specimen)
@@ -259,6 +278,18 @@ class SceneMaterial(BaseModel):
     E_MPa: float | None = None
     nu: float | None = None
 
+    @model_validator(mode="after")
+    def _a_valid_material(self) -> "SceneMaterial":
+        """The database's own checks (``materials.parse_material``): a hand-edited ν of 0.7 or a
+        D1 of 1e300 is refused here, as ``materials add`` refuses it."""
+        from .materials.models import parse_material
+
+        try:
+            parse_material(self.model_dump(exclude_none=True))
+        except InputError as exc:
+            raise ValueError(str(exc)) from None
+        return self
+
 
 class SceneImperfection(BaseModel):
     """Scatter for Monte-Carlo robustness: ``radius`` (relative, std of r/r0 − 1) or
@@ -272,6 +303,11 @@ class SceneImperfection(BaseModel):
 
 
 MIN_STRAIN = -0.6     # the most compressive strain a scene may ask for (``granular scene --strain``)
+#: the largest Coulomb friction coefficient a scene takes (``sim.scene.check_friction`` too): printed
+#: polymers against each other and the fixture are well below it (the paper: 0.1 with mineral oil);
+#: above it is a typo, not a material
+MAX_FRICTION = 1.0
+MAX_RADIUS_SCATTER = 0.1   # largest radius scatter (std of r/r0 − 1): 3σ = 30 % is already a different particle
 MAX_HOLD_STRAIN = 0.1    # the longest holding step a scene may ask for (|ε|; the decks' is 0.01)
 MAX_FRICTION_PASSES = 5   # SceneResolution.friction_passes (``granular scene --friction-passes``)
 MAX_CONTACT_SAMPLES = 4   # SceneResolution.contact_samples (``granular scene --contact-samples``)
@@ -353,9 +389,9 @@ class ScenePart(BaseModel):
 
     part: int
     shape: Literal["half", "segment", "polygon"]
-    centre: tuple[float, float]
-    radius: float = Field(gt=0)
-    outline: tuple[tuple[float, float, float], ...] = Field(min_length=2)
+    centre: Point
+    radius: Radius
+    outline: tuple[tuple[Coord, Coord, float], ...] = Field(min_length=2)
 
 
 class Scene(Document):
@@ -373,15 +409,15 @@ class Scene(Document):
     geometry: Literal["unit-cell", "fixture"] = "unit-cell"
     source: dict[str, str | float] = Field(default_factory=dict)
     cells: tuple[Count, Count] = (1, 1)
-    a1: tuple[float, float]
-    a2: tuple[float, float]
+    a1: Point
+    a2: Point
     discs: tuple[DiscDoc, ...]
     parts: tuple[ScenePart, ...] = Field(default=(), description="trimmed soft pieces (fixture scenes)")
-    thickness_mm: float = Field(gt=0)
+    thickness_mm: Size
     soft_material: SceneMaterial
     hard_material: SceneMaterial
-    mu_particle: float = Field(default=0.0, ge=0)
-    mu_wall: float = Field(default=0.0, ge=0)
+    mu_particle: float = Field(default=0.0, ge=0, le=MAX_FRICTION)
+    mu_wall: float = Field(default=0.0, ge=0, le=MAX_FRICTION)
     loading: SceneLoading
     resolution: SceneResolution = SceneResolution()
     imperfections: tuple[SceneImperfection, ...] = ()
@@ -400,8 +436,27 @@ class Scene(Document):
             if not (self.a1[0] > 0 and self.a1[1] == 0 and self.a2[0] == 0 and self.a2[1] > 0):
                 raise ValueError(f"fixture a1 = {list(self.a1)!r}, a2 = {list(self.a2)!r}; valid: a1 = (W0, 0) and "
                                  "a2 = (0, H0) with the cavity's width W0 > 0 and height H0 > 0 (mm)")
+            W, H = self.a1[0], self.a2[1]
+            for i, (c, r) in enumerate([((d.x, d.y), d.radius) for d in self.discs] +
+                                       [(p.centre, p.radius) for p in self.parts]):
+                if math.hypot(max(0.0, -c[0], c[0] - W), max(0.0, -c[1], c[1] - H)) >= r:
+                    what = f"disc {i}" if i < len(self.discs) else f"part {self.parts[i - len(self.discs)].part}"
+                    raise ValueError(f"{what} (centre {list(c)!r}, radius {r:g} mm) lies outside the cavity "
+                                     f"[0, {W:g}] × [0, {H:g}] mm; valid: bodies that meet it")
         else:
             _spanning(self.a1, self.a2, "unit cell")
+        radii = [d.radius for d in self.discs] + [p.radius for p in self.parts]
+        # a jitter or a scatter of centres beyond a quarter of the smallest radius is not an
+        # imperfection but overlaps past the contact model's working penetration (``granular scene``)
+        limit = 0.25 * min(radii)
+        if self.perturbation_mm > limit:
+            raise ValueError(f"perturbation_mm = {self.perturbation_mm:g}; valid: 0 … {limit:.3g} mm (a quarter of "
+                             "the smallest radius)")
+        for imp in self.imperfections:
+            top = MAX_RADIUS_SCATTER if imp.kind == "radius" else limit
+            if imp.scatter > top:
+                raise ValueError(f"imperfection {imp.kind} scatter = {imp.scatter:g}; valid: 0 … {top:.3g}"
+                                 + ("" if imp.kind == "radius" else " mm (a quarter of the smallest radius)"))
         return self
 
 

@@ -10,12 +10,11 @@ from typing import Optional
 
 import typer
 
+from ..documents import MAX_RADIUS_SCATTER
 from .common import check_finite, check_suffix, console, parse_cells, print_json
 
 __all__ = ["register", "MAX_RADIUS_SCATTER"]
 
-#: largest --radius-scatter (std of r/r0 − 1): 3σ = 30 % is already a different particle
-MAX_RADIUS_SCATTER = 0.1
 
 
 def scene(

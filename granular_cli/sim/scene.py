@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from typing import get_args
 
-from ..documents import MAX_HOLD_STRAIN, MIN_STRAIN, Design, DiscDoc, Scene, SceneImperfection, SceneLoading, SceneMaterial, SceneResolution
+from ..documents import MAX_FRICTION, MAX_HOLD_STRAIN, MIN_STRAIN, Design, DiscDoc, Scene, SceneImperfection, SceneLoading, SceneMaterial, SceneResolution
 from ..errors import InputError
 
 __all__ = ["FINE_D_STRAIN", "MAX_FRICTION", "UNIT_CELL_D_STRAIN", "check_friction", "check_hold", "default_d_strain", "scene_from_design", "scene_material"]
@@ -79,11 +79,6 @@ def scene_from_design(design: Design, soft, hard, *, cells: tuple[int, int] = (1
         resolution=resolution or SceneResolution(), imperfections=tuple(imperfections), seed=seed,
         hard_particles=check_hard_particles(hard_particles),
     )
-
-
-#: the largest Coulomb friction coefficient a scene takes: printed polymers against each other and
-#: the fixture are well below it (the paper: 0.1 with mineral oil); above it is a typo, not a material
-MAX_FRICTION = 1.0
 
 
 def check_friction(mu: float, name: str = "mu") -> float:

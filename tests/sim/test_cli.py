@@ -193,7 +193,7 @@ def test_hard_particles_deformable_meshes_the_hard_discs_and_a_bad_value_is_refu
     doc["hard_material"]["nu"] = 0.5
     (tmp_path / "incompressible.json").write_text(json.dumps(doc))
     r = cli("simulate", tmp_path / "incompressible.json", "--frames", tmp_path / "none")
-    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "ν = 0.5" in r.stderr and "< 0.5" in r.stderr
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "nu = 0.5 is outside (-1, 0.5)" in r.stderr
     assert not (tmp_path / "none").exists()
     r = cli("scene", d, "--hard-particles", "elastic", "-o", tmp_path / "bad.json")
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "elastic" in r.stderr and "auto, deformable" in r.stderr

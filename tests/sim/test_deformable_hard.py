@@ -34,8 +34,14 @@ def test_the_effect_follows_the_stiffness_ratio_or_the_request():
     E_soft = 2.485                                 # DM60's small-strain modulus, MPa (the database's E0)
     assert "deformable-hard" in derive_effects(_cell(_hard(0.99 * RIGID_RATIO * E_soft)))
     assert "rigid-hard" in derive_effects(_cell(_hard(1.01 * RIGID_RATIO * E_soft)))
+    # incompressible: no plane-stress kernel for it — a scene cannot hold it (its material is checked
+    # as the database checks one), and derive_effects refuses one made without that check
+    with pytest.raises(ValueError, match=r"nu = 0.5 is outside \(-1, 0.5\)"):
+        _cell(_hard(25.0, nu=0.5))
+    sc = _cell(_hard(25.0))
+    unchecked = sc.model_copy(update={"hard_material": sc.hard_material.model_copy(update={"nu": 0.5})})
     with pytest.raises(UnsupportedEffectError, match="ν = 0.5"):
-        derive_effects(_cell(_hard(25.0, nu=0.5)))          # incompressible: no plane-stress kernel for it
+        derive_effects(unchecked)
     from granular_cli.errors import InputError
 
     with pytest.raises(InputError, match="hard_particles = 'rigid'; valid: auto, deformable"):

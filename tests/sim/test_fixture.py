@@ -204,7 +204,9 @@ def test_scattered_bodies_follow_the_trimming_rules():
     far = Scene(**{**sc.model_dump(), "discs": (DiscDoc(kind="L", x=20.0, y=H + R - 0.3, radius=R),)})
     with pytest.raises(InputError, match="under 5 %"):
         scattered_bodies(far, rings)
-    with pytest.raises(InputError, match="under 5 %"):                    # scene_from_specimen checks it too
+    # a scatter that would carry parts out is refused by the scene document itself (a quarter of the
+    # smallest radius), before scene_from_specimen applies it
+    with pytest.raises(ValueError, match="position scatter = 50; valid: 0 … 0.6 mm"):
         scene_from_specimen(make_specimen(make_design(), (2, 1)), SOFT, HARD,
                             imperfections=(SceneImperfection(kind="position", scatter=50.0),))
 
