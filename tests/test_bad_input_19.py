@@ -71,3 +71,19 @@ def test_deck_and_export_refuse_a_hand_edited_specimen_in_one_line(docs, tmp_pat
                  ("export", "stl", bad, "-o", tmp_path / "print")):
         _one_line(run_cli(*args), "bad.json", needle)
     assert [p.name for p in tmp_path.iterdir() if p.name not in ("bad.json", "db.sqlite")] == []
+
+
+def test_export_dxf_refuses_a_wall_whose_drawing_has_no_end(docs, tmp_path):
+    """--wall 1e9: bolt holes every 60 mm round the plate hung the export; now one line."""
+    r = run_cli("export", "dxf", docs / "specimen.json", "-o", tmp_path / "fixture", "--wall", "1e9")
+    _one_line(r, "--wall = 1e+09 mm", "up to 1000")
+    assert not (tmp_path / "fixture").exists()
+
+
+def test_a_reading_command_refuses_an_empty_database_file_and_leaves_it(docs, tmp_path):
+    """--db names an existing database; a 0-byte file is not one, and was rewritten into one."""
+    empty = tmp_path / "empty.sqlite"
+    empty.write_bytes(b"")
+    r = run_cli("scene", docs / "design.json", "--db", empty, "-o", tmp_path / "s.json")
+    _one_line(r, "empty.sqlite", "empty file")
+    assert empty.read_bytes() == b"" and not (tmp_path / "s.json").exists()

@@ -26,6 +26,10 @@ def _load(path: Path):
     return load_document(path, expect=("specimen",))
 
 
+#: the thickest fixture wall a drawing takes, mm (the paper's plate is 15 mm; the bolt holes are
+#: spaced every 60 mm round it, so the drawing grows with the wall)
+MAX_WALL_MM = 1000.0
+
 #: file types an export writes inside its folder: an -o named like one of them is a file name
 #: given where a folder is asked for (``-o fixture.dxf`` would make a folder "fixture.dxf")
 _FILE_TYPES = (".dxf", ".stl", ".svg", ".png", ".json")
@@ -173,9 +177,12 @@ def dxf(
 
     Example:  granular export dxf specimen.json -o fixture/
     """
+    from ..errors import InputError
     from ..fabrication.dxf import dxf_text
 
-    check_finite("--wall", wall, positive=True, valid="a thickness in mm")
+    check_finite("--wall", wall, positive=True, valid=f"a thickness in mm, up to {MAX_WALL_MM:g}")
+    if wall > MAX_WALL_MM:        # its bolt holes, every 60 mm round the plate: 1e9 mm hung the export
+        raise InputError(f"--wall = {wall:g} mm; valid: a thickness in mm, up to {MAX_WALL_MM:g}")
     check_finite("--bolt-diameter", bolt_diameter, positive=True, valid="a diameter in mm")
     s = _load(specimen_file)
     target = _check_all(output, ["fixture.dxf"], force)[0]

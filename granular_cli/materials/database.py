@@ -236,6 +236,10 @@ def open_db(path: str | os.PathLike | None = None, *, catalogue_dir: Path = MATE
         raise DatabaseError(f"materials database {str(path)!r} is a directory; give a file name")
     if path.exists():
         _check_header(path)
+        if not create and path.is_file() and path.stat().st_size == 0:
+            raise DatabaseError(f"materials database {str(path)!r} is an empty file, not a database; it was left "
+                                "untouched. Valid: an existing database file (a command that writes, e.g. "
+                                "'granular materials add', makes one)")
     elif not create:
         raise DatabaseError(f"materials database {str(path)!r} does not exist; valid: an existing database file "
                             "(one is created only by a command that writes to it, e.g. 'granular materials add')")
