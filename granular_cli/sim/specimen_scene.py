@@ -46,8 +46,9 @@ FIXTURE_D_STRAIN = 0.02
 #: with friction only — a frictionless fine scene has no pass), with the decks' hold.  Measured
 #: against CalculiX's finest specimen mesh (1.25 mm, μ = 0.1, to −0.2, seeds 0–7; docs/sim.md,
 #: "Which level to pick", eighteenth session): 8.1–8.6 % RMS of σ_eng (median 8.3 %, every seed
-#: under 10 %) in 9.0–10.1 s, where the defaults (4 rings, Δε = 0.02) give 11.3–13.2 % on six
-#: seeds and 17.7 / 20.5 % on two (median 12.1 %) in 5.8 s (seed 0).  Until the seventeenth session the fine level was 6
+#: under 10 %) in 9.0–10.1 s (6.2–7.5 s in the nineteenth session, the same code), where the defaults
+#: (4 rings, Δε = 0.02) give 11.3–13.2 % on six seeds and 17.7 / 20.5 % on two (median 12.1 %) in
+#: 5.8 s (seed 0; 4.2–4.6 s in the nineteenth).  Until the seventeenth session the fine level was 6
 #: rings at Δε = 0.005 without a pass: 5.8–11.6 % (median 8.3 %, six seeds of eight under 10 %)
 #: in 14–22 s.
 FIXTURE_FINE_RINGS = 5
