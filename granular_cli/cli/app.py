@@ -7,6 +7,7 @@ that need them, so ``granular --help`` stays instant.
 from __future__ import annotations
 
 import gc
+import signal
 import sys
 
 from .. import __version__, one_blas_thread
@@ -72,8 +73,18 @@ def _given_value(exc) -> str:
     return ""
 
 
+def _terminated(signum, frame):
+    """SIGTERM / SIGHUP (a ``kill``, a closed terminal): unwind like an interrupt, so that what is
+    running is stopped and cleaned up by its own ``finally`` — CalculiX, which runs in a session of
+    its own, killed (``decks.ccx``), temporary folders removed — instead of the process vanishing
+    and leaving them behind.  Exit code 128 + the signal's number, as the shell reports it."""
+    raise SystemExit(128 + signum)
+
+
 def main() -> None:
     """Console-script entry point: one clear line on stderr and exit 2 for bad input."""
+    for sig in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, _terminated)
     try:
         _main()
     finally:

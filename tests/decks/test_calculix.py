@@ -91,3 +91,34 @@ def test_verify_cli_json(design, tmp_path):
     assert len(out["strain"]) == len(out["stress_MPa"]) > 3
     assert out["strain"][-1] == pytest.approx(-0.03)
     assert out["stress_MPa"][-1] < 0
+
+
+def test_a_terminated_verify_stops_calculix_with_it(design, tmp_path):
+    """`kill` (SIGTERM) of a granular command running CalculiX: ccx runs in a session of its own,
+    and was left running (with its folder) when the command vanished; now the command unwinds,
+    kills it, and exits 143 (128 + SIGTERM)."""
+    import signal
+    import time
+    import uuid
+
+    dj = tmp_path / "design.json"
+    dj.write_text(design.to_json())
+    deck = tmp_path / f"term_{uuid.uuid4().hex[:8]}.inp"          # a job name no other run has
+    exe = [sys.executable, "-m", "granular_cli.cli.app"]
+    made = subprocess.run(exe + ["deck", "abaqus", str(dj), "--dialect", "calculix", "--mesh", "0.6",
+                                 "--strain", "-0.2", "-o", str(deck)], capture_output=True, text=True)
+    assert made.returncode == 0, made.stderr
+
+    def ccx_running() -> bool:
+        return subprocess.run(["pgrep", "-f", f"ccx -i {deck.stem}"], capture_output=True).returncode == 0
+
+    proc = subprocess.Popen(exe + ["verify", str(deck), "--timeout", "600"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    t = time.monotonic()
+    while not ccx_running() and time.monotonic() - t < 60 and proc.poll() is None:
+        time.sleep(0.1)
+    assert ccx_running(), "ccx did not start"
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=30) == 128 + signal.SIGTERM
+    time.sleep(0.5)
+    assert not ccx_running()
