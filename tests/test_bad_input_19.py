@@ -87,3 +87,10 @@ def test_a_reading_command_refuses_an_empty_database_file_and_leaves_it(docs, tm
     r = run_cli("scene", docs / "design.json", "--db", empty, "-o", tmp_path / "s.json")
     _one_line(r, "empty.sqlite", "empty file")
     assert empty.read_bytes() == b"" and not (tmp_path / "s.json").exists()
+
+
+def test_deck_full_refuses_the_unit_cells_cells_option(docs, tmp_path):
+    """--cells was silently ignored by --model full (while --jitter on a unit cell is refused)."""
+    r = run_cli("deck", "abaqus", docs / "specimen.json", "--model", "full", "--cells", "3x3", "-o", tmp_path / "f.inp")
+    _one_line(r, "--cells 3x3", "unit-cell model")
+    assert not (tmp_path / "f.inp").exists()

@@ -71,6 +71,9 @@ def deck(
     check_jitter(jitter, "--jitter")
     if jitter and m != "full":
         raise InputError(f"--jitter {jitter:g} is for --model full; the unit cell's deck is the exact periodic cell")
+    if m == "full" and ncells != (1, 1):
+        raise InputError(f"--cells {cells} is for the unit-cell model; --model full meshes the specimen as it is "
+                         "(its cells: granular specimen --cells)")
     if seed < 0:
         raise InputError(f"--seed {seed} must be ≥ 0")
     check_writable(output, force=force)
