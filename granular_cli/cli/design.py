@@ -91,6 +91,11 @@ def theta(
         c.print(f"  alt M = {a['correspondence']}: θ = {t}, strain {a['strain']:.4f}, rotation {a['rotation_deg']:.2f}°")
 
 
+#: θ samples over a density window at most: each is a design solve; beyond it the plot is no finer
+#: (1e5 took minutes, and a 20-digit count raised out of numpy)
+MAX_SAMPLES = 1000
+
+
 def window(
     pair: str = typer.Argument(..., help="Pair, e.g. P8p-P7p."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Draw θ(χ) with the windows (.png/.svg/.pdf)."),
@@ -116,13 +121,18 @@ def window(
     if order_plot is not None and simulated is None:
         raise InputError(f"--order-plot {str(order_plot)!r} draws the order parameter of a sweep over χ; "
                          "valid with --simulated RESULTS.csv (from granular sweep)")
-    if samples < 3:
+    if not 3 <= samples <= MAX_SAMPLES:
         raise InputError(f"--samples = {samples}: θ is sampled inside the density window, ends excluded; "
-                         "valid: at least 3 (default 25)")
-    for name, f in (("--plot", plot), ("--density-plot", density_plot), ("--order-plot", order_plot)):
-        if f is not None:       # all checked before any is drawn: a bad one must not leave the others written
-            check_suffix(name, f, PLOT_SUFFIXES, "a plot")
-            check_writable(f, force=force)
+                         f"valid: 3 … {MAX_SAMPLES} (default 25)")
+    plots = [(name, f) for name, f in (("--plot", plot), ("--density-plot", density_plot),
+                                       ("--order-plot", order_plot)) if f is not None]
+    for i, (name, f) in enumerate(plots):
+        # all checked before any is drawn: a bad one must not leave the others written
+        check_suffix(name, f, PLOT_SUFFIXES, "a plot")
+        check_writable(f, force=force)
+        same = next((n for n, g in plots[:i] if Path(g).resolve() == Path(f).resolve()), None)
+        if same is not None:
+            raise InputError(f"{same} and {name} both name {str(f)!r}; valid: a file of its own for each plot")
     thetas = []
     for lo, hi in p.density_window:
         for c in np.linspace(lo, hi, samples)[1:-1] if samples > 2 else []:
@@ -136,7 +146,7 @@ def window(
 
         if not simulated.exists():
             raise InputError(f"--simulated {str(simulated)!r} does not exist (a CSV written by granular sweep)")
-        wins, pts = simulated_windows(ResultsFile(simulated).rows(), p.name)
+        wins, pts = simulated_windows(ResultsFile(simulated).rows(), p.name, where=f"--simulated {str(simulated)!r}")
         out["simulated_window"] = [list(w) for w in wins]
         out["simulated_points"] = pts
         out["simulated_criterion"] = ("transformed = pattern match s ≥ 0.5 at the largest strain (and the target's "

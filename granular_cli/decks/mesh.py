@@ -17,6 +17,25 @@ import numpy as np
 
 from ..errors import InputError, SolverError
 
+
+def gmsh_initialize() -> None:
+    """``gmsh.initialize``, with this process's SIGTERM / SIGHUP / SIGINT handlers put back after
+    it: gmsh installs its own at the C level, and a ``kill`` of a command that had meshed then ended
+    it at once — its CalculiX run left going, its folders behind (``cli.app``'s handlers unwind
+    instead).  Python's record of the handlers is unchanged by gmsh, so installing them again is
+    enough; only the main thread may (a worker thread leaves them)."""
+    import signal
+    import threading
+
+    import gmsh
+
+    saved = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP, signal.SIGINT)}
+    gmsh.initialize(interruptible=False)
+    if threading.current_thread() is threading.main_thread():
+        for s, handler in saved.items():
+            if handler is not None:
+                signal.signal(s, handler)
+
 __all__ = ["DiscMesh", "ParticleMesh", "mesh_disc", "mesh_particles", "DEFAULT_MESH_MM", "PAPER_MESH_MM",
            "MAX_ELEMENTS", "check_element_budget"]
 
@@ -103,7 +122,7 @@ def mesh_disc(radius: float, size: float) -> DiscMesh:
 
     started = gmsh.isInitialized()
     if not started:
-        gmsh.initialize(interruptible=False)
+        gmsh_initialize()
     try:
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.model.add(f"disc_{radius}_{size}")

@@ -22,6 +22,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..errors import InputError, SolverError
+from .mesh import gmsh_initialize
 
 __all__ = ["PartMesh", "part_mesh", "mesh_piece", "arc_split_angles", "curve_edges", "part_size", "HARD_SIZE_FRACTION"]
 
@@ -134,7 +135,7 @@ def mesh_piece(outline: tuple[tuple[float, float, float], ...], radius: float, s
 
     started = gmsh.isInitialized()
     if not started:
-        gmsh.initialize(interruptible=False)
+        gmsh_initialize()
     recombination = gmsh.option.getNumber("Mesh.RecombinationAlgorithm")
     try:
         gmsh.option.setNumber("General.Terminal", 0)

@@ -11,6 +11,10 @@ consecutive χ (sorted) whose cases all transformed; its ends are the first and 
 
 from __future__ import annotations
 
+import math
+
+from ..errors import InputError
+
 __all__ = ["simulated_windows"]
 
 
@@ -22,15 +26,31 @@ def _truth(v) -> bool | None:
     return None
 
 
-def simulated_windows(rows: list[dict], pair: str) -> tuple[list[tuple[float, float]], list[dict]]:
-    """(windows, points) for ``pair``; points are {chi, transformed, order_parameter, error} by χ."""
+def _number(r: dict, field: str, where: str, optional: bool = False) -> float | None:
+    """A row's finite number, or InputError naming the row's case, the field and the value."""
+    v = r.get(field)
+    if optional and v in (None, ""):
+        return None
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        x = math.nan
+    if not math.isfinite(x):
+        raise InputError(f"{where}: case {r.get('case_id')!r} has {field} = {v!r}; valid: a finite number "
+                         "(the file is damaged or was not written by granular sweep)")
+    return x
+
+
+def simulated_windows(rows: list[dict], pair: str, where: str = "the sweep results") -> tuple[list[tuple[float, float]], list[dict]]:
+    """(windows, points) for ``pair``; points are {chi, transformed, order_parameter, error} by χ.
+    A χ or order parameter that is not a finite number is InputError naming ``where`` and the case."""
     pts = []
     for r in rows:
         if r.get("pair") != pair:
             continue
-        op = r.get("order_parameter")
-        pts.append({"chi": float(r["chi"]), "transformed": _truth(r.get("transformed")),
-                    "order_parameter": float(op) if op not in (None, "") else None, "error": r.get("error") or ""})
+        pts.append({"chi": _number(r, "chi", where), "transformed": _truth(r.get("transformed")),
+                    "order_parameter": _number(r, "order_parameter", where, optional=True),
+                    "error": r.get("error") or ""})
     pts.sort(key=lambda p: p["chi"])
     windows, start, last = [], None, None
     for p in pts:

@@ -61,3 +61,20 @@ def test_contact_arcs_face_the_neighbour():
             mid = 0.5 * (mesh.nodes[q[f - 1]] + mesh.nodes[q[f % 4]]) - centre
             cosang = mid @ np.array(c.slave_dir) / np.linalg.norm(mid)
             assert cosang >= math.cos(math.radians(60.0)) - 1e-12
+
+
+def test_the_process_signal_handlers_survive_gmsh():
+    """gmsh.initialize installs its own SIGTERM handler at the C level: a `kill` of a command that
+    had meshed ended it at once (verify refine left ccx running). ``gmsh_initialize`` puts the
+    process's handlers back, so the Python one still runs."""
+    import subprocess
+    import sys
+
+    code = ("import os, signal, sys, time\n"
+            "signal.signal(signal.SIGTERM, lambda s, f: sys.exit(143))\n"
+            "from granular_cli.decks.mesh import gmsh_initialize\n"
+            "import gmsh\n"
+            "gmsh_initialize(); gmsh.finalize()\n"
+            "os.kill(os.getpid(), signal.SIGTERM)\n"
+            "time.sleep(5)\n")
+    assert subprocess.run([sys.executable, "-c", code], timeout=60).returncode == 143
