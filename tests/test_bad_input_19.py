@@ -94,3 +94,81 @@ def test_deck_full_refuses_the_unit_cells_cells_option(docs, tmp_path):
     r = run_cli("deck", "abaqus", docs / "specimen.json", "--model", "full", "--cells", "3x3", "-o", tmp_path / "f.inp")
     _one_line(r, "--cells 3x3", "unit-cell model")
     assert not (tmp_path / "f.inp").exists()
+
+
+@pytest.fixture(scope="module")
+def deck(docs):
+    r = run_cli("deck", "abaqus", docs / "design.json", "--dialect", "calculix", "--mesh", "1.2", "--strain", "-0.03",
+                "-o", docs / "cell.inp")
+    assert r.returncode == 0, r.stderr
+    return docs / "cell.inp"
+
+
+def _with_meta(deck: Path, out: Path, **changes) -> Path:
+    from granular_cli.decks.deck import META_PREFIX, read_meta
+
+    meta = {**read_meta(deck), **changes}
+    lines = [ln for ln in deck.read_text().splitlines() if not ln.startswith(META_PREFIX)]
+    out.write_text("\n".join([lines[0], META_PREFIX + json.dumps(meta), *lines[1:]]) + "\n")
+    return out
+
+
+@pytest.mark.parametrize("field, value", [
+    ("thickness_mm", 0.0),      # σ = −inf, and with --json a traceback
+    ("thickness_mm", -1.0),
+    ("strain", 5.0),            # results for a load never applied
+    ("theta_deg", 1e300),
+    ("periods", []),            # ZeroDivisionError after the run
+    ("dep_sets", {}),           # StopIteration after the run
+    ("A1", [0.0, 0.0]),
+])
+def test_verify_refuses_a_deck_with_edited_meta_before_ccx_runs(deck, tmp_path, field, value):
+    bad = _with_meta(deck, tmp_path / "bad.inp", **{field: value})
+    r = run_cli("verify", bad, "--json")
+    _one_line(r, "bad.inp", "granular-meta", "valid")
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name != "db.sqlite") == ["bad.inp"]
+
+
+def test_verify_refuses_a_folder_where_its_results_go(deck, tmp_path):
+    mine = tmp_path / "cell.frd"
+    mine.mkdir()
+    (mine / "keep.txt").write_text("mine")
+    copy = tmp_path / "cell.inp"
+    copy.write_text(deck.read_text())
+    r = run_cli("verify", copy, "--force")
+    _one_line(r, "cell.frd", "is a folder")
+    assert (mine / "keep.txt").read_text() == "mine" and not (tmp_path / "cell.dat").exists()
+
+
+@pytest.mark.parametrize("args, needle", [
+    (("refine", "{design}", "--sizes", "2.4,0.01"), "--sizes = 0.01 mm"),      # hung meshing
+    (("refine", "{design}", "--cells", "1000x1000"), "--cells = 1000x1000"),    # hung
+    (("refine", "{design}", "--cells", "99999999999999999999x1"), "--cells"),   # OverflowError
+    (("refine", "{design}", "--strain", "nan"), "--strain = nan"),
+    (("{deck}", "--threads", "1000000"), "--threads 1000000"),
+])
+def test_verify_refuses_sizes_counts_and_strains_out_of_range(docs, deck, args, needle):
+    r = run_cli("verify", *(a.format(design=docs / "design.json", deck=deck) for a in args))
+    _one_line(r, needle, "valid")
+
+
+def test_window_refuses_what_hung_it_or_left_half_of_it(tmp_path):
+    r = run_cli("window", "P8p-P7p", "--samples", "100000")
+    _one_line(r, "--samples = 100000", "3 … 1000")
+    plot = tmp_path / "same.png"
+    r = run_cli("window", "P8p-P7p", "--plot", plot, "--density-plot", plot)
+    _one_line(r, "--plot and --density-plot", "same.png")
+    assert not plot.exists()
+
+
+def test_window_refuses_a_sweep_file_with_a_value_that_is_not_a_number(tmp_path):
+    out = tmp_path / "r.csv"
+    r = run_cli("sweep", "P8p-P7p", "--chi", "0.3,0.4", "--engine", "geometry", "--workers", "0", "-o", out)
+    assert r.returncode == 0, r.stderr
+    lines = out.read_text().splitlines()
+    for bad in ("abc", "inf"):
+        row = lines[1].split(",")
+        row[3] = bad                                              # χ
+        f = tmp_path / f"{bad}.csv"
+        f.write_text("\n".join([lines[0], ",".join(row), *lines[2:]]) + "\n")
+        _one_line(run_cli("window", "P8p-P7p", "--simulated", f, "--json"), f"chi = '{bad}'", "finite number")

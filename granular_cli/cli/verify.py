@@ -8,7 +8,7 @@ from typing import Optional
 import typer
 
 from ..errors import InputError, SolverError
-from .common import check_finite, check_suffix, console, print_json, progress_bar
+from .common import check_finite, check_mesh, check_suffix, console, print_json, progress_bar
 
 __all__ = ["register"]
 
@@ -65,12 +65,19 @@ def _refine(design_path: Path, sizes: str, cells: str, strain: float, timeout: f
     except ValueError:
         raise InputError(f"--sizes {sizes!r} is not a comma-separated list of mesh sizes in mm (e.g. 1.2,0.6,0.3)") from None
     for h in hs:
-        check_finite("--sizes", h, positive=True, valid="mesh sizes in mm, e.g. 1.2,0.6,0.3")
+        check_mesh("--sizes", h)
+    check_finite("--strain", strain, valid="a compressive strain, e.g. -0.2")
+    if not -0.6 <= strain < 0:
+        raise InputError(f"--strain = {strain:g}; valid: a compressive strain in [-0.6, 0)")
     if len(hs) < 2:
         raise InputError(f"--sizes {sizes!r} needs at least two mesh sizes")
     if any(a <= b for a, b in zip(hs, hs[1:])):
         raise InputError(f"--sizes {sizes!r} must go from coarse to fine, each size smaller than the one before "
                          f"(e.g. {','.join(f'{h:g}' for h in sorted(set(hs), reverse=True))})")
+    from ..fabrication.layout import check_unit_cell_size
+
+    ncells = parse_cells(cells)
+    check_unit_cell_size(*ncells, len(design.initial_cell.discs))
     if plot is not None:
         from ..files import check_writable
 
@@ -78,7 +85,7 @@ def _refine(design_path: Path, sizes: str, cells: str, strain: float, timeout: f
         check_writable(plot, force=force)
     with progress_bar("mesh refinement") as bar:
         task = bar.add_task("refine", total=float(len(hs)))
-        study = refinement_study(design, hs, cells=parse_cells(cells), strain=strain, timeout_s=timeout,
+        study = refinement_study(design, hs, cells=ncells, strain=strain, timeout_s=timeout,
                                  threads=threads, progress=lambda f: bar.update(task, completed=f))
     if plot is not None:
         from ..decks.refine import plot_study
@@ -124,8 +131,8 @@ def verify(
                granular verify refine design.json --sizes 1.2,0.6,0.3
     """
     check_finite("--timeout", timeout, positive=True)
-    if threads < 1:
-        raise InputError(f"--threads {threads} must be at least 1")
+    if not 1 <= threads <= 256:
+        raise InputError(f"--threads {threads} is out of range; valid: 1 … 256 (OMP_NUM_THREADS for ccx)")
     if target == "refine":
         if design is None:
             raise InputError("'granular verify refine' needs a DESIGN file")

@@ -108,6 +108,10 @@ def run_ccx(deck: Path, *, threads: int = 2, timeout_s: float = DEFAULT_TIMEOUT_
         raise SolverError("ccx (CalculiX) is not installed; install it with 'apt-get install calculix-ccx'")
     job = deck.with_suffix("")
     existing = [job.with_suffix(ext) for ext in RESULT_SUFFIXES if job.with_suffix(ext).exists()]
+    folder = next((p for p in existing if p.is_dir()), None)
+    if folder is not None:               # --force replaces result files, never a folder the user keeps
+        raise OutputError(f"{str(folder)!r} is a folder where ccx writes its {folder.suffix} results; "
+                          "valid: move it, or run the deck from another folder")
     if existing and not force:
         raise OutputError(f"{str(existing[0])!r} exists (results of an earlier run of {deck.name}); "
                           "pass --force to replace them")

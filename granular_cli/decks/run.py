@@ -8,6 +8,8 @@
 
 from __future__ import annotations
 
+import math
+
 import shutil
 import tempfile
 from pathlib import Path
@@ -90,12 +92,58 @@ def check_deck(deck: Path, *, force: bool = False) -> dict:
     if meta.get("dialect") != "calculix":
         raise InputError(f"deck {str(deck)!r} is in the {meta.get('dialect')!r} dialect; ccx needs one written "
                          "with --dialect calculix")
+    _check_meta(deck, meta)
     _check_complete(deck, meta)
     existing = [deck.with_suffix(ext) for ext in RESULT_SUFFIXES if deck.with_suffix(ext).exists()]
+    folder = next((p for p in existing if p.is_dir()), None)
+    if folder is not None:               # --force replaces result files, never a folder the user keeps
+        raise OutputError(f"{str(folder)!r} is a folder where ccx writes its {folder.suffix} results; "
+                          "valid: move it, or run the deck from another folder")
     if existing and not force:
         raise OutputError(f"{str(existing[0])!r} exists (results of an earlier run of {deck.name}); "
                           "pass --force to replace them")
     return meta
+
+
+def _check_meta(deck: Path, meta: dict) -> None:
+    """Refuse, in one line naming the field, a deck whose granular-meta values were edited into ones
+    its results cannot be read with (a thickness of 0 made σ = −inf; empty dep_sets or periods a
+    traceback after the run; a strain of 5 or a θ of 1e300 results for a load never applied)."""
+    from ..errors import InputError
+
+    def bad(field: str, valid: str):
+        raise InputError(f"deck {str(deck)!r}: granular-meta {field} = {meta.get(field)!r}; valid: {valid} "
+                         "(write the deck again with 'granular deck')")
+
+    def number(v) -> float:
+        return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else math.nan
+
+    t = number(meta.get("thickness_mm"))
+    if not (math.isfinite(t) and 0 < t <= 1000):
+        bad("thickness_mm", "a thickness in mm, 0 < T ≤ 1000")
+    e = number(meta.get("strain"))
+    if meta.get("model") in ("unit-cell", "full") and not (math.isfinite(e) and -1 < e < 0):
+        bad("strain", "a compressive strain, −1 < ε < 0")
+    if not (math.isfinite(e) and e != 0):                # a homogeneous cell's load factor, any sign
+        bad("strain", "a finite, non-zero load")
+    if "theta_deg" in meta and not (math.isfinite(number(meta["theta_deg"])) and abs(meta["theta_deg"]) <= 360):
+        bad("theta_deg", "an angle in degrees, |θ| ≤ 360")
+    periods = meta.get("periods")
+    if periods is not None and not (isinstance(periods, list) and periods
+                                    and all(math.isfinite(number(v)) and number(v) > 0 for v in periods)):
+        bad("periods", "a non-empty list of positive step periods")
+    if meta.get("model") in ("unit-cell", "homogeneous-cell"):
+        for field in ("A1", "A2"):
+            v = meta.get(field)
+            if not (isinstance(v, list) and len(v) == 2 and all(math.isfinite(number(c)) for c in v)):
+                bad(field, "a lattice vector of two numbers, mm")
+        (a, b), (c, d) = meta["A1"], meta["A2"]
+        if abs(a * d - b * c) <= 1e-12:
+            bad("A2", "lattice vectors A1, A2 that span a cell of positive area")
+        sets = meta.get("dep_sets")
+        if not (isinstance(sets, dict) and sets and all(isinstance(v, list) and len(v) == 2 and
+                                                         all(isinstance(k, int) for k in v) for v in sets.values())):
+            bad("dep_sets", "the periodic images' node sets, each with its two integer shifts")
 
 
 def _check_complete(deck: Path, meta: dict) -> None:
