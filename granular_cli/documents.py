@@ -121,6 +121,25 @@ class Design(Document):
     hard_material: str = "VeroWhite"
     warnings: tuple[str, ...] = ()
 
+    @model_validator(mode="after")
+    def _consistent(self) -> "Design":
+        """What a hand edit can break and the geometry would take on trust: the pair's names
+        (P0, P10, P8'' are no packings), the group, the radii (r = χR) and the angle."""
+        from .geometry.names import parse_pair, parse_pattern
+
+        initial, final = parse_pair(self.pair)          # PatternError (an InputError) names the value
+        if (parse_pattern(self.initial, perturbed=True), parse_pattern(self.final, perturbed=True)) != (initial, final):
+            raise ValueError(f"initial {self.initial!r} and final {self.final!r} are not the pair {self.pair!r}; "
+                             "valid: the pair's two patterns")
+        if self.group not in ("1:1", "1:2", "1:6", "2:7"):
+            raise ValueError(f"group {self.group!r}; valid: 1:1, 1:2, 1:6, 2:7")
+        if not math.isclose(self.small_radius_mm, self.chi * self.radius_mm, rel_tol=1e-9):
+            raise ValueError(f"small_radius_mm = {self.small_radius_mm:g} is not χ·R = {self.chi * self.radius_mm:g} mm; "
+                             "valid: r = χR (design the pair again with 'granular design')")
+        if not (math.isfinite(self.theta_deg) and abs(self.theta_deg) <= 180):
+            raise ValueError(f"theta_deg = {self.theta_deg:g}; valid: −180 … 180 degrees")
+        return self
+
 
 _KINDS: dict[str, type[Document]] = {"design": Design}
 

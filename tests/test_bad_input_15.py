@@ -121,7 +121,7 @@ def test_sweep_refuses_an_unphysical_friction(tmp_path):
     (("export", "stl", "{d}/specimen.json", "-o", "print", "--chord-error", "100"), ("--chord-error = 100", "12 facets")),
     (("export", "stl", "{d}/specimen.json", "-o", "print.stl"), ("names a .stl file", "'print'")),
     (("window", "P8p-P7p", "--order-plot", "op.png"), ("--order-plot", "--simulated")),
-    (("window", "P8p-P7p", "--samples", "1"), ("--samples = 1", "at least 3")),
+    (("window", "P8p-P7p", "--samples", "1"), ("--samples = 1", "3 … 1000")),
 ])
 def test_options_that_would_do_nothing_or_nonsense_are_refused(tmp_path, docs15, args, needles):
     r = run_cli(*(a.format(d=docs15) for a in args), cwd=tmp_path)

@@ -172,3 +172,19 @@ def test_window_refuses_a_sweep_file_with_a_value_that_is_not_a_number(tmp_path)
         f = tmp_path / f"{bad}.csv"
         f.write_text("\n".join([lines[0], ",".join(row), *lines[2:]]) + "\n")
         _one_line(run_cli("window", "P8p-P7p", "--simulated", f, "--json"), f"chi = '{bad}'", "finite number")
+
+
+@pytest.mark.parametrize("field, value, needle", [
+    ("pair", "P0->P10", "unknown pattern 'P0'"),
+    ("initial", "P10", "unknown pattern 'P10'"),
+    ("final", "P3'", "are not the pair"),
+    ("group", "9:9", "group '9:9'"),
+    ("small_radius_mm", 100.0, "is not χ·R"),
+    ("theta_deg", 1e300, "theta_deg = 1e+300"),
+])
+def test_specimen_refuses_a_hand_edited_design_in_one_line(docs, tmp_path, field, value, needle):
+    """They were taken on trust: a specimen was written from a design of pattern P10 or r = 100 mm."""
+    bad = _edit(docs / "design.json", tmp_path / "bad.json", lambda d: d.update({field: value}))
+    r = run_cli("specimen", bad, "--cells", "2x2", "-o", tmp_path / "s.json")
+    _one_line(r, "bad.json", needle)
+    assert not (tmp_path / "s.json").exists()
