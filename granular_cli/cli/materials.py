@@ -238,6 +238,9 @@ def export(
     from ..materials.catalogue import material_to_dict, to_toml
 
     if output is not None:
+        # the file's type says its format: JSON with --json, TOML (which 'add' reads back) without
+        check_suffix("--output", output, (".json",) if json_out else (".toml",),
+                     "a JSON export (--json)" if json_out else "a TOML export (or --json for .json)")
         check_writable(output, force=force)
     with _open(db, reading=True) as d:
         materials = [m for m in d.list() if not (user_only and d.is_shipped(m.name))]

@@ -124,3 +124,11 @@ def test_an_export_with_its_contact_table_adds_back(cli, tmp_path):
     r = cli("materials", "add", f, "--json")
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["added"] == ["Rubber X"]
+
+
+def test_export_refuses_a_file_type_that_is_not_its_format(cli, tmp_path):
+    """-o x.json wrote TOML, --json -o x.toml wrote JSON: the name now has to say the format."""
+    one_line_error(cli("materials", "export", "-o", tmp_path / "x.json"), ".toml")
+    one_line_error(cli("materials", "export", "--json", "-o", tmp_path / "x.toml"), ".json")
+    assert list(tmp_path.glob("x.*")) == []
+    assert cli("materials", "export", "--json", "-o", tmp_path / "x.json").returncode == 0
