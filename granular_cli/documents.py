@@ -267,6 +267,12 @@ class Specimen(Document):
 
     @model_validator(mode="after")
     def _parts_meet_the_cavity(self) -> "Specimen":
+        for what, group in (("part", self.parts), ("dropped piece", self.dropped)):   # each numbered on its own
+            ids = [p.id for p in group]
+            if len(set(ids)) != len(ids):
+                twice = next(i for i in ids if ids.count(i) > 1)
+                raise ValueError(f"{what} id {twice} is used more than once; valid: one {what} per id (a specimen "
+                                 "from 'granular specimen')")
         for p in self.parts + self.dropped:
             # the distance from the centre to the cavity [0, W] × [0, H] is under the radius: the disc meets it
             dx = max(0.0, -p.centre[0], p.centre[0] - self.width_mm)

@@ -188,3 +188,18 @@ def test_specimen_refuses_a_hand_edited_design_in_one_line(docs, tmp_path, field
     r = run_cli("specimen", bad, "--cells", "2x2", "-o", tmp_path / "s.json")
     _one_line(r, "bad.json", needle)
     assert not (tmp_path / "s.json").exists()
+
+
+def test_specimen_refuses_a_min_piece_that_leaves_every_trimmed_piece_out(docs, tmp_path):
+    r = run_cli("specimen", docs / "design.json", "--cells", "2x2", "--min-piece", "1e300", "-o", tmp_path / "s.json")
+    _one_line(r, "--min-piece = 1e+300 mm", "valid: 0 … 12 mm")
+    assert not (tmp_path / "s.json").exists()
+
+
+def test_a_specimen_with_a_part_twice_is_refused_on_load(docs, tmp_path):
+    """export preview drew duplicated parts (185 000 of them hung it); the real file, whose dropped
+    pieces are numbered on their own, loads."""
+    assert run_cli("export", "preview", docs / "specimen.json", "-o", tmp_path / "ok").returncode == 0
+    bad = _edit(docs / "specimen.json", tmp_path / "bad.json", lambda d: d.update(parts=d["parts"] + d["parts"][:1]))
+    _one_line(run_cli("export", "preview", bad, "-o", tmp_path / "pv"), "part id 1 is used more than once")
+    assert not (tmp_path / "pv").exists()

@@ -61,6 +61,9 @@ def specimen(
         raise InputError("--width and --height must be given together (mm)")
     check_finite("--min-piece", min_piece, valid="a height in mm ≥ 0 (default 1.5)")
     design = load_document(design_file, expect=("design",))
+    if not 0 <= min_piece <= 2 * design.radius_mm:         # a trimmed piece is never deeper than 2R
+        raise InputError(f"--min-piece = {min_piece:g} mm; valid: 0 … {2 * design.radius_mm:g} mm (2R: a larger "
+                         "one leaves every trimmed piece out)")
     if cells is not None:
         s = make_specimen(design, parse_cells(cells), min_piece_mm=min_piece)
     else:
