@@ -31,3 +31,15 @@ def cli(tmp_path, monkeypatch):
         return run_cli(*args, env=env, **kw)
 
     return _run
+
+
+def one_line_error(r, *needles: str) -> str:
+    """Assert the project's bad-input answer: exit 2, no traceback, exactly one stderr line, starting
+    ``error:`` and naming every needle; returns that line."""
+    assert r.returncode == 2, (r.returncode, r.stdout, r.stderr)
+    assert "Traceback" not in r.stderr and "Traceback" not in r.stdout, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error:"), r.stderr
+    for n in needles:
+        assert n in lines[0], (n, lines[0])
+    return lines[0]

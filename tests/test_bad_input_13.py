@@ -14,20 +14,9 @@ from pathlib import Path
 import pytest
 
 from granular_cli.errors import GranularError, OutputError
-from tests.conftest import run_cli
+from tests.conftest import one_line_error, run_cli
 
 SWEEP = ("sweep", "P8p-P7p", "--chi", "0.4", "--engine", "geometry", "--workers", "0")
-
-
-def _one_line_error(r, *needles: str) -> str:
-    """Assert exit 2, exactly one stderr line naming every needle, and no traceback."""
-    assert r.returncode == 2, (r.returncode, r.stdout, r.stderr)
-    assert "Traceback" not in r.stderr and "Traceback" not in r.stdout, r.stderr
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1, r.stderr
-    for n in needles:
-        assert n in lines[0], (n, lines[0])
-    return lines[0]
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +50,7 @@ def test_design_to_unwritable_path(tmp_path, target):
     if not os.path.isdir("/" + target.split("/")[1]):
         pytest.skip("no /proc or /sys here")
     r = run_cli("design", "-o", target, cwd=tmp_path)
-    _one_line_error(r, target, "cannot write")
+    one_line_error(r, target, "cannot write")
     assert not os.path.exists(target)
 
 
@@ -73,7 +62,7 @@ def test_design_to_unwritable_path(tmp_path, target):
 def test_sweep_and_plot_to_unwritable_path(tmp_path, args, target):
     if not os.path.isdir("/proc"):
         pytest.skip("no /proc here")
-    _one_line_error(run_cli(*args, cwd=tmp_path), target, "cannot write")
+    one_line_error(run_cli(*args, cwd=tmp_path), target, "cannot write")
     assert not os.path.exists(target)
 
 
@@ -110,7 +99,7 @@ def test_write_bytes_temp_file_refused(tmp_path, monkeypatch):
 
 def test_too_long_file_name(tmp_path):
     r = run_cli("design", "-o", "a" * 300 + ".json", cwd=tmp_path)
-    _one_line_error(r, "cannot write", "aaaa")
+    one_line_error(r, "cannot write", "aaaa")
     assert list(tmp_path.iterdir()) == []
 
 
@@ -136,7 +125,7 @@ def test_too_long_file_name(tmp_path):
 def test_bad_document_value(tmp_path, docs, kind, path, value, command, field):
     f = _edited(docs[kind], path, value, tmp_path / f"bad-{kind}.json")
     r = run_cli(*(a.format(f=f) for a in command), cwd=tmp_path)
-    line = _one_line_error(r, "bad-", field)
+    line = one_line_error(r, "bad-", field)
     assert "Traceback" not in line
     assert sorted(p.name for p in tmp_path.iterdir()) == [f.name], "no output may be written"
 
@@ -167,25 +156,25 @@ def test_valid_documents_round_trip(tmp_path, docs):
 
 def test_window_simulated_directory(tmp_path):
     (tmp_path / "folder").mkdir()
-    _one_line_error(run_cli("window", "P8p-P7p", "--simulated", "folder", cwd=tmp_path), "'folder'", "directory")
+    one_line_error(run_cli("window", "P8p-P7p", "--simulated", "folder", cwd=tmp_path), "'folder'", "directory")
 
 
 def test_window_simulated_binary(tmp_path):
     (tmp_path / "bin.csv").write_bytes(bytes(range(128, 256)) * 3)
-    _one_line_error(run_cli("window", "P8p-P7p", "--simulated", "bin.csv", cwd=tmp_path), "'bin.csv'", "UTF-8")
+    one_line_error(run_cli("window", "P8p-P7p", "--simulated", "bin.csv", cwd=tmp_path), "'bin.csv'", "UTF-8")
 
 
 def test_sweep_into_binary_results_file(tmp_path):
     data = bytes(range(128, 256)) * 3
     (tmp_path / "bin.csv").write_bytes(data)
-    _one_line_error(run_cli(*SWEEP, "-o", "bin.csv", cwd=tmp_path), "'bin.csv'", "not a granular sweep results file")
+    one_line_error(run_cli(*SWEEP, "-o", "bin.csv", cwd=tmp_path), "'bin.csv'", "not a granular sweep results file")
     assert (tmp_path / "bin.csv").read_bytes() == data
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bin.csv"]
 
 
 def test_sweep_decks_only_into_a_file(tmp_path):
     (tmp_path / "afile").write_text("x\n")
-    _one_line_error(run_cli(*SWEEP, "--decks-only", "-o", "afile", cwd=tmp_path), "'afile'", "folder")
+    one_line_error(run_cli(*SWEEP, "--decks-only", "-o", "afile", cwd=tmp_path), "'afile'", "folder")
     assert (tmp_path / "afile").read_text() == "x\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]
 
@@ -193,7 +182,7 @@ def test_sweep_decks_only_into_a_file(tmp_path):
 @pytest.mark.parametrize("address", ["bogus", "tcp://bogus", "foo://h:1", "h:0", "tcp://h:abc"])
 def test_sweep_bad_scheduler(tmp_path, address):
     r = run_cli(*SWEEP, "--scheduler", address, "-o", "s.csv", cwd=tmp_path)
-    _one_line_error(r, f"--scheduler {address!r}", "HOST:PORT")
+    one_line_error(r, f"--scheduler {address!r}", "HOST:PORT")
     assert list(tmp_path.iterdir()) == []
 
 
@@ -222,5 +211,5 @@ def test_design_and_sweep_refuse_what_later_steps_would(tmp_path, args, needle):
     written and refused later), and a sweep's bad strain before any case runs (each case used to
     fail on its own, exit 0): one line, exit 2, no file."""
     out = tmp_path / ("s.csv" if args[0] == "sweep" else "d.json")
-    _one_line_error(run_cli(*args, "-o", out), needle)
+    one_line_error(run_cli(*args, "-o", out), needle)
     assert not out.exists()

@@ -14,18 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import run_cli
-
-
-def _one_line_error(r, *needles: str) -> str:
-    """Assert exit 2, exactly one stderr line naming every needle, and no traceback."""
-    assert r.returncode == 2, (r.returncode, r.stdout, r.stderr)
-    assert "Traceback" not in r.stderr and "Traceback" not in r.stdout, r.stderr
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error:"), r.stderr
-    for n in needles:
-        assert n in lines[0], (n, lines[0])
-    return lines[0]
+from tests.conftest import one_line_error, run_cli
 
 
 def _mode(path: Path) -> int:
@@ -116,7 +105,7 @@ def test_cli_outputs_get_the_umask_modes(work):
 @pytest.mark.parametrize("args", [("list",), ("show", "DM60"), ("export",), ("remove", "nosuch")])
 def test_materials_read_commands_refuse_a_missing_db(work, args):
     r = run_cli("materials", *args, "--db", "nodir/x.db", cwd=work)
-    _one_line_error(r, "'nodir/x.db'", "does not exist")
+    one_line_error(r, "'nodir/x.db'", "does not exist")
     assert list(work.iterdir()) == [], "neither the folder nor the database may be created"
 
 
@@ -144,7 +133,7 @@ def test_materials_default_and_add_still_create_the_db(work):
 ])
 def test_design_refuses_a_hard_material_not_stiffer(work, soft, hard, needles):
     r = run_cli("design", "--soft", soft, "--hard", hard, "-o", "d.json", cwd=work)
-    _one_line_error(r, *needles, "not stiffer")
+    one_line_error(r, *needles, "not stiffer")
     assert list(work.iterdir()) == []
 
 
@@ -157,7 +146,7 @@ def test_scene_refuses_swapped_materials_in_a_document(work, docs, kind):
         doc["design"].update(soft_material="VeroWhite", hard_material="DM60")
     (work / "swapped.json").write_text(json.dumps(doc))
     r = run_cli("scene", "swapped.json", "-o", "scene.json", cwd=work)
-    _one_line_error(r, "hard material 'DM60'", "soft material 'VeroWhite'", "not stiffer")
+    one_line_error(r, "hard material 'DM60'", "soft material 'VeroWhite'", "not stiffer")
     assert sorted(p.name for p in work.iterdir()) == ["swapped.json"]
 
 
@@ -193,7 +182,7 @@ def test_deck_refuses_swapped_materials(docs):
                                           (("-R", "1e300"), "R = 1e+300 mm")])
 def test_design_refuses_absurd_sizes(work, args, needle):
     r = run_cli("design", *args, "-o", "d.json", cwd=work)
-    _one_line_error(r, needle, "0.1–1000 mm")
+    one_line_error(r, needle, "0.1–1000 mm")
     assert list(work.iterdir()) == []
 
 
@@ -213,7 +202,7 @@ def test_size_option_help_states_the_range():
 def test_hand_edited_design_with_absurd_size_is_refused_on_load(work, docs, field, value):
     f = _edited(docs["design"], work / "bad-design.json", **{field: value})
     r = run_cli("specimen", f, "--cells", "2x2", "-o", "out.json", cwd=work)
-    _one_line_error(r, "bad-design.json", field)
+    one_line_error(r, "bad-design.json", field)
     assert sorted(p.name for p in work.iterdir()) == ["bad-design.json"]
 
 
@@ -239,7 +228,7 @@ def test_design_model_refuses_absurd_sizes_in_memory(docs):
 def test_deck_refuses_too_many_elements(work, docs, args, needles):
     t = time.perf_counter()
     r = run_cli(*(a.format(**docs) for a in args), cwd=work)
-    _one_line_error(r, *needles, "limit of 500,000")
+    one_line_error(r, *needles, "limit of 500,000")
     assert time.perf_counter() - t < 60, "refused before any meshing"
     assert list(work.iterdir()) == []
 
@@ -254,13 +243,13 @@ def test_deck_refuses_a_mesh_finer_than_gmsh_quads_the_discs(work, docs, args):
     """Below 0.1 mm gmsh's recombination left triangles in the paper's discs (0.08 mm: exit 1 after
     meshing); now one line before any work, naming the size and the smallest valid one."""
     r = run_cli(*(a.format(**docs) for a in args), cwd=work)
-    _one_line_error(r, "--mesh = ", "0.1 or more")
+    one_line_error(r, "--mesh = ", "0.1 or more")
     assert list(work.iterdir()) == []
 
 
 def test_export_stl_refuses_too_many_triangles(work, docs):
     r = run_cli("export", "stl", docs["specimen"], "--chord-error", "1e-9", "-o", "print", cwd=work)
-    _one_line_error(r, "chord error = 1e-09 mm", "triangles", "limit of 10,000,000")
+    one_line_error(r, "chord error = 1e-09 mm", "triangles", "limit of 10,000,000")
     assert list(work.iterdir()) == []
 
 
@@ -268,13 +257,13 @@ def test_export_stl_refuses_too_many_triangles(work, docs):
                                           (("--cells", "200x200"), "cells = 200x200")])
 def test_specimen_refuses_too_many_particles(work, docs, args, needle):
     r = run_cli("specimen", docs["design"], *args, "-o", "s.json", cwd=work)
-    _one_line_error(r, needle, "particles", "limit of 100,000")
+    one_line_error(r, needle, "particles", "limit of 100,000")
     assert list(work.iterdir()) == []
 
 
 def test_scene_refuses_too_many_cells(work, docs):
     r = run_cli("scene", docs["design"], "--cells", "1000x1000", "-o", "scene.json", cwd=work)
-    _one_line_error(r, "--cells = 1000x1000", "3,000,000 discs", "limit of 100,000")
+    one_line_error(r, "--cells = 1000x1000", "3,000,000 discs", "limit of 100,000")
     assert list(work.iterdir()) == []
 
 
@@ -301,7 +290,7 @@ def test_limits_leave_the_documented_examples_alone(docs):
 
 def test_export_stl_negative_spacing(work, docs):
     r = run_cli("export", "stl", docs["specimen"], "--spacing", "-1", "-o", "print", cwd=work)
-    _one_line_error(r, "--spacing = -1 mm", "≥ 0")
+    one_line_error(r, "--spacing = -1 mm", "≥ 0")
     assert list(work.iterdir()) == []
 
 
@@ -309,7 +298,7 @@ def test_export_stl_negative_spacing(work, docs):
                                              ("gmsh", "cell.inp", ".geo"), ("abaqus", "cell.geo", ".inp")])
 def test_deck_wrong_output_extension(work, docs, fmt, out, valid):
     r = run_cli("deck", fmt, docs["design"], "-o", out, cwd=work)
-    _one_line_error(r, f"--output {out!r}", f"ending in {valid}")
+    one_line_error(r, f"--output {out!r}", f"ending in {valid}")
     assert list(work.iterdir()) == []
 
 
@@ -323,16 +312,16 @@ def test_plot_options_refuse_an_unknown_image_type_before_any_work(work, args, n
     """Checked before anything is drawn: ``window`` used to write the first plot and then fail
     on the second, and ``bench`` only after its runs."""
     r = run_cli(*args, cwd=work)
-    _one_line_error(r, needle, ".png, .svg, .pdf")
+    one_line_error(r, needle, ".png, .svg, .pdf")
     assert list(work.iterdir()) == []
 
 
 def test_simulate_animate_not_gif_is_refused_first(work):
     r = run_cli("simulate", "missing-scene.json", "--animate", "run.mp4", cwd=work)
-    _one_line_error(r, "--animate 'run.mp4'", "file type '.mp4'", "ending in .gif")
+    one_line_error(r, "--animate 'run.mp4'", "file type '.mp4'", "ending in .gif")
 
 
 def test_verify_refine_plot_is_a_png(work, docs):
     r = run_cli("verify", "refine", docs["design"], "--plot", "study.svg", cwd=work)
-    _one_line_error(r, "--plot 'study.svg'", "ending in .png")
+    one_line_error(r, "--plot 'study.svg'", "ending in .png")
     assert list(work.iterdir()) == []

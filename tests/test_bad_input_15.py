@@ -10,7 +10,7 @@ import json
 import pytest
 
 from granular_cli.errors import InputError
-from tests.conftest import run_cli
+from tests.conftest import one_line_error, run_cli
 
 
 def test_sweep_refuses_a_unit_cell_too_large_before_any_case(tmp_path):
@@ -63,14 +63,6 @@ def docs15(tmp_path_factory):
     return d
 
 
-def _one_line(r, *needles):
-    assert r.returncode == 2, (r.returncode, r.stderr)
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error:") and "Traceback" not in r.stderr, r.stderr
-    for n in needles:
-        assert n in lines[0], (n, lines[0])
-
-
 @pytest.mark.parametrize("args, what", [
     (("design", "-o", "des.inp"), "a design document"),
     (("specimen", "{d}/design.json", "--cells", "2x2", "-o", "sp.stl"), "a specimen document"),
@@ -78,7 +70,7 @@ def _one_line(r, *needles):
 ])
 def test_documents_are_written_only_under_a_json_name(tmp_path, docs15, args, what):
     r = run_cli(*(a.format(d=docs15) for a in args), cwd=tmp_path)
-    _one_line(r, "--output", what, ".json")
+    one_line_error(r, "--output", what, ".json")
     assert list(tmp_path.iterdir()) == []
 
 
@@ -90,7 +82,7 @@ def test_documents_are_written_only_under_a_json_name(tmp_path, docs15, args, wh
 ])
 def test_scene_options_are_checked_by_their_names(tmp_path, docs15, args, needles):
     r = run_cli("scene", docs15 / "design.json", *args, "-o", "scene.json", cwd=tmp_path)
-    _one_line(r, *needles)
+    one_line_error(r, *needles)
     assert list(tmp_path.iterdir()) == []
 
 
@@ -112,7 +104,7 @@ def test_piped_tables_keep_their_names_and_numbers(tmp_path):
 
 def test_sweep_refuses_an_unphysical_friction(tmp_path):
     r = run_cli("sweep", "P8p-P7p", "--chi", "0.4", "--mu", "3", "--workers", "0", "-o", tmp_path / "s.csv")
-    _one_line(r, "--mu = 3", "0 ≤ μ ≤ 1")
+    one_line_error(r, "--mu = 3", "0 ≤ μ ≤ 1")
     assert not (tmp_path / "s.csv").exists()
 
 
@@ -125,7 +117,7 @@ def test_sweep_refuses_an_unphysical_friction(tmp_path):
 ])
 def test_options_that_would_do_nothing_or_nonsense_are_refused(tmp_path, docs15, args, needles):
     r = run_cli(*(a.format(d=docs15) for a in args), cwd=tmp_path)
-    _one_line(r, *needles)
+    one_line_error(r, *needles)
     assert list(tmp_path.iterdir()) == []
 
 
@@ -155,13 +147,13 @@ def test_a_wrong_file_is_named_for_what_it_is(tmp_path, make, needle):
     wrong = tmp_path / "given.json"
     make(wrong)
     r = run_cli("specimen", wrong, "--cells", "2x2", "-o", tmp_path / "out.json")
-    _one_line(r, needle)
+    one_line_error(r, needle)
     assert not (tmp_path / "out.json").exists()
 
 
 def test_the_bolt_holes_message_names_every_way_out(tmp_path, docs15):
     r = run_cli("export", "dxf", docs15 / "specimen.json", "-o", "fixture", "--wall", "2", cwd=tmp_path)
-    _one_line(r, "--bolt-diameter", "--wall", "--no-bolts")
+    one_line_error(r, "--bolt-diameter", "--wall", "--no-bolts")
     assert list(tmp_path.iterdir()) == []
 
 
@@ -172,7 +164,7 @@ def test_the_bolt_holes_message_names_every_way_out(tmp_path, docs15):
 ])
 def test_more_options_named_in_their_refusal(tmp_path, docs15, args, needles):
     r = run_cli(*(a.format(d=docs15) for a in args), cwd=tmp_path)
-    _one_line(r, *needles)
+    one_line_error(r, *needles)
     assert list(tmp_path.iterdir()) == []
 
 
@@ -187,7 +179,7 @@ def test_a_named_database_must_exist_where_it_is_only_read(tmp_path, docs15, arg
     the materials commands that only read refuse it; the default database is still created."""
     missing = tmp_path / "lab.sqlite"
     r = run_cli(*(a.format(d=docs15) for a in args), "--db", missing, cwd=tmp_path)
-    _one_line(r, "does not exist", "lab.sqlite")
+    one_line_error(r, "does not exist", "lab.sqlite")
     assert list(tmp_path.iterdir()) == []
 
 
@@ -209,7 +201,7 @@ def test_design_and_scene_read_their_materials_from_the_named_database(tmp_path,
 
 def test_friction_passes_range_is_checked_before_the_friction(tmp_path, docs15):
     r = run_cli("scene", docs15 / "specimen.json", "--friction-passes", "-1", "-o", "s.json", cwd=tmp_path)
-    _one_line(r, "--friction-passes = -1 is outside 0–")
+    one_line_error(r, "--friction-passes = -1 is outside 0–")
 
 
 def test_a_geometry_sweep_takes_any_cell():

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import run_cli
+from tests.conftest import one_line_error, run_cli
 
 
 @pytest.fixture(scope="module")
@@ -29,14 +29,6 @@ def _edit(src: Path, out: Path, change) -> Path:
     return out
 
 
-def _one_line(r, *needles):
-    assert r.returncode == 2, (r.returncode, r.stderr)
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error:") and "Traceback" not in r.stderr, r.stderr
-    for n in needles:
-        assert n in lines[0], (n, lines[0])
-
-
 SCENE_EDITS = [
     ("scene.json", lambda d: d["discs"][0].update(x=1e300), "discs.0.x"),                 # was LinAlgError
     ("scene.json", lambda d: d.update(perturbation_mm=1e300), "perturbation_mm"),         # was FloatingPointError
@@ -56,7 +48,7 @@ def test_simulate_refuses_a_hand_edited_scene_in_one_line(docs, tmp_path, src, c
     bad = _edit(docs / src, tmp_path / "bad.json", change)
     frames = tmp_path / "frames"
     r = run_cli("simulate", bad, "--frames", frames)
-    _one_line(r, "bad.json", needle)
+    one_line_error(r, "bad.json", needle)
     assert not frames.exists()
 
 
@@ -69,14 +61,14 @@ def test_deck_and_export_refuse_a_hand_edited_specimen_in_one_line(docs, tmp_pat
     bad = _edit(docs / "specimen.json", tmp_path / "bad.json", change)
     for args in (("deck", "abaqus", bad, "--model", "full", "--mesh", "2.5", "-o", tmp_path / "full.inp"),
                  ("export", "stl", bad, "-o", tmp_path / "print")):
-        _one_line(run_cli(*args), "bad.json", needle)
+        one_line_error(run_cli(*args), "bad.json", needle)
     assert [p.name for p in tmp_path.iterdir() if p.name not in ("bad.json", "db.sqlite")] == []
 
 
 def test_export_dxf_refuses_a_wall_whose_drawing_has_no_end(docs, tmp_path):
     """--wall 1e9: bolt holes every 60 mm round the plate hung the export; now one line."""
     r = run_cli("export", "dxf", docs / "specimen.json", "-o", tmp_path / "fixture", "--wall", "1e9")
-    _one_line(r, "--wall = 1e+09 mm", "up to 1000")
+    one_line_error(r, "--wall = 1e+09 mm", "up to 1000")
     assert not (tmp_path / "fixture").exists()
 
 
@@ -85,14 +77,14 @@ def test_a_reading_command_refuses_an_empty_database_file_and_leaves_it(docs, tm
     empty = tmp_path / "empty.sqlite"
     empty.write_bytes(b"")
     r = run_cli("scene", docs / "design.json", "--db", empty, "-o", tmp_path / "s.json")
-    _one_line(r, "empty.sqlite", "empty file")
+    one_line_error(r, "empty.sqlite", "empty file")
     assert empty.read_bytes() == b"" and not (tmp_path / "s.json").exists()
 
 
 def test_deck_full_refuses_the_unit_cells_cells_option(docs, tmp_path):
     """--cells was silently ignored by --model full (while --jitter on a unit cell is refused)."""
     r = run_cli("deck", "abaqus", docs / "specimen.json", "--model", "full", "--cells", "3x3", "-o", tmp_path / "f.inp")
-    _one_line(r, "--cells 3x3", "unit-cell model")
+    one_line_error(r, "--cells 3x3", "unit-cell model")
     assert not (tmp_path / "f.inp").exists()
 
 
@@ -125,7 +117,7 @@ def _with_meta(deck: Path, out: Path, **changes) -> Path:
 def test_verify_refuses_a_deck_with_edited_meta_before_ccx_runs(deck, tmp_path, field, value):
     bad = _with_meta(deck, tmp_path / "bad.inp", **{field: value})
     r = run_cli("verify", bad, "--json")
-    _one_line(r, "bad.inp", "granular-meta", "valid")
+    one_line_error(r, "bad.inp", "granular-meta", "valid")
     assert sorted(p.name for p in tmp_path.iterdir() if p.name != "db.sqlite") == ["bad.inp"]
 
 
@@ -136,7 +128,7 @@ def test_verify_refuses_a_folder_where_its_results_go(deck, tmp_path):
     copy = tmp_path / "cell.inp"
     copy.write_text(deck.read_text())
     r = run_cli("verify", copy, "--force")
-    _one_line(r, "cell.frd", "is a folder")
+    one_line_error(r, "cell.frd", "is a folder")
     assert (mine / "keep.txt").read_text() == "mine" and not (tmp_path / "cell.dat").exists()
 
 
@@ -149,15 +141,15 @@ def test_verify_refuses_a_folder_where_its_results_go(deck, tmp_path):
 ])
 def test_verify_refuses_sizes_counts_and_strains_out_of_range(docs, deck, args, needle):
     r = run_cli("verify", *(a.format(design=docs / "design.json", deck=deck) for a in args))
-    _one_line(r, needle, "valid")
+    one_line_error(r, needle, "valid")
 
 
 def test_window_refuses_what_hung_it_or_left_half_of_it(tmp_path):
     r = run_cli("window", "P8p-P7p", "--samples", "100000")
-    _one_line(r, "--samples = 100000", "3 … 1000")
+    one_line_error(r, "--samples = 100000", "3 … 1000")
     plot = tmp_path / "same.png"
     r = run_cli("window", "P8p-P7p", "--plot", plot, "--density-plot", plot)
-    _one_line(r, "--plot and --density-plot", "same.png")
+    one_line_error(r, "--plot and --density-plot", "same.png")
     assert not plot.exists()
 
 
@@ -171,7 +163,7 @@ def test_window_refuses_a_sweep_file_with_a_value_that_is_not_a_number(tmp_path)
         row[3] = bad                                              # χ
         f = tmp_path / f"{bad}.csv"
         f.write_text("\n".join([lines[0], ",".join(row), *lines[2:]]) + "\n")
-        _one_line(run_cli("window", "P8p-P7p", "--simulated", f, "--json"), f"chi = '{bad}'", "finite number")
+        one_line_error(run_cli("window", "P8p-P7p", "--simulated", f, "--json"), f"chi = '{bad}'", "finite number")
 
 
 @pytest.mark.parametrize("field, value, needle", [
@@ -186,13 +178,13 @@ def test_specimen_refuses_a_hand_edited_design_in_one_line(docs, tmp_path, field
     """They were taken on trust: a specimen was written from a design of pattern P10 or r = 100 mm."""
     bad = _edit(docs / "design.json", tmp_path / "bad.json", lambda d: d.update({field: value}))
     r = run_cli("specimen", bad, "--cells", "2x2", "-o", tmp_path / "s.json")
-    _one_line(r, "bad.json", needle)
+    one_line_error(r, "bad.json", needle)
     assert not (tmp_path / "s.json").exists()
 
 
 def test_specimen_refuses_a_min_piece_that_leaves_every_trimmed_piece_out(docs, tmp_path):
     r = run_cli("specimen", docs / "design.json", "--cells", "2x2", "--min-piece", "1e300", "-o", tmp_path / "s.json")
-    _one_line(r, "--min-piece = 1e+300 mm", "valid: 0 … 12 mm")
+    one_line_error(r, "--min-piece = 1e+300 mm", "valid: 0 … 12 mm")
     assert not (tmp_path / "s.json").exists()
 
 
@@ -201,5 +193,5 @@ def test_a_specimen_with_a_part_twice_is_refused_on_load(docs, tmp_path):
     pieces are numbered on their own, loads."""
     assert run_cli("export", "preview", docs / "specimen.json", "-o", tmp_path / "ok").returncode == 0
     bad = _edit(docs / "specimen.json", tmp_path / "bad.json", lambda d: d.update(parts=d["parts"] + d["parts"][:1]))
-    _one_line(run_cli("export", "preview", bad, "-o", tmp_path / "pv"), "part id 1 is used more than once")
+    one_line_error(run_cli("export", "preview", bad, "-o", tmp_path / "pv"), "part id 1 is used more than once")
     assert not (tmp_path / "pv").exists()
