@@ -40,6 +40,14 @@ Point = tuple[Coord, Coord]
 Radius = Annotated[float, Field(gt=0, le=MAX_SIZE_MM)]
 
 
+def _outside_cavity(centre, radius: float, width: float, height: float) -> bool:
+    """True when the disc of ``radius`` about ``centre`` misses the cavity [0, W] × [0, H]: its
+    centre is a radius or more from the rectangle."""
+    dx = max(0.0, -centre[0], centre[0] - width)
+    dy = max(0.0, -centre[1], centre[1] - height)
+    return math.hypot(dx, dy) >= radius
+
+
 def _spanning(a1: tuple[float, float], a2: tuple[float, float], what: str) -> None:
     """ValueError unless lattice vectors ``a1``, ``a2`` span a cell of positive area."""
     if abs(a1[0] * a2[1] - a1[1] * a2[0]) <= 1e-12 * max(1.0, abs(a1[0]) + abs(a1[1])) * max(1.0, abs(a2[0]) + abs(a2[1])):
@@ -274,10 +282,7 @@ class Specimen(Document):
                 raise ValueError(f"{what} id {twice} is used more than once; valid: one {what} per id (a specimen "
                                  "from 'granular specimen')")
         for p in self.parts + self.dropped:
-            # the distance from the centre to the cavity [0, W] × [0, H] is under the radius: the disc meets it
-            dx = max(0.0, -p.centre[0], p.centre[0] - self.width_mm)
-            dy = max(0.0, -p.centre[1], p.centre[1] - self.height_mm)
-            if math.hypot(dx, dy) >= p.radius:
+            if _outside_cavity(p.centre, p.radius, self.width_mm, self.height_mm):
                 raise ValueError(f"part {p.id} (centre {list(p.centre)!r}, radius {p.radius:g} mm) lies outside the "
                                  f"cavity [0, {self.width_mm:g}] × [0, {self.height_mm:g}] mm; valid: parts that meet it")
         return self
@@ -332,6 +337,9 @@ MIN_STRAIN = -0.6     # the most compressive strain a scene may ask for (``granu
 #: polymers against each other and the fixture are well below it (the paper: 0.1 with mineral oil);
 #: above it is a typo, not a material
 MAX_FRICTION = 1.0
+#: the largest jitter or position scatter of a scene, as a fraction of its smallest radius: beyond,
+#: overlaps pass the contact model's working penetration (``granular scene`` checks its options by it)
+MAX_SCATTER_FRACTION = 0.25
 MAX_RADIUS_SCATTER = 0.1   # largest radius scatter (std of r/r0 − 1): 3σ = 30 % is already a different particle
 MAX_HOLD_STRAIN = 0.1    # the longest holding step a scene may ask for (|ε|; the decks' is 0.01)
 MAX_FRICTION_PASSES = 5   # SceneResolution.friction_passes (``granular scene --friction-passes``)
@@ -464,7 +472,7 @@ class Scene(Document):
             W, H = self.a1[0], self.a2[1]
             for i, (c, r) in enumerate([((d.x, d.y), d.radius) for d in self.discs] +
                                        [(p.centre, p.radius) for p in self.parts]):
-                if math.hypot(max(0.0, -c[0], c[0] - W), max(0.0, -c[1], c[1] - H)) >= r:
+                if _outside_cavity(c, r, W, H):
                     what = f"disc {i}" if i < len(self.discs) else f"part {self.parts[i - len(self.discs)].part}"
                     raise ValueError(f"{what} (centre {list(c)!r}, radius {r:g} mm) lies outside the cavity "
                                      f"[0, {W:g}] × [0, {H:g}] mm; valid: bodies that meet it")
@@ -473,7 +481,7 @@ class Scene(Document):
         radii = [d.radius for d in self.discs] + [p.radius for p in self.parts]
         # a jitter or a scatter of centres beyond a quarter of the smallest radius is not an
         # imperfection but overlaps past the contact model's working penetration (``granular scene``)
-        limit = 0.25 * min(radii)
+        limit = MAX_SCATTER_FRACTION * min(radii)
         if self.perturbation_mm > limit:
             raise ValueError(f"perturbation_mm = {self.perturbation_mm:g}; valid: 0 … {limit:.3g} mm (a quarter of "
                              "the smallest radius)")

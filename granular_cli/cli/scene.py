@@ -10,7 +10,7 @@ from typing import Optional
 
 import typer
 
-from ..documents import MAX_RADIUS_SCATTER
+from ..documents import MAX_RADIUS_SCATTER, MAX_SCATTER_FRACTION
 from .common import check_finite, check_suffix, console, parse_cells, print_json
 
 __all__ = ["register", "MAX_RADIUS_SCATTER"]
@@ -181,7 +181,7 @@ def _imperfections(doc, radius_scatter: float, position_scatter: float, seed: in
     if not 0.0 <= radius_scatter <= MAX_RADIUS_SCATTER:
         raise InputError(f"--radius-scatter = {radius_scatter:g}; valid: 0 ≤ s ≤ {MAX_RADIUS_SCATTER:g}")
     radii = [p.radius for p in doc.parts] if doc.kind == "specimen" else [doc.radius_mm, doc.small_radius_mm]
-    limit = 0.25 * min(radii)
+    limit = MAX_SCATTER_FRACTION * min(radii)
     if not 0.0 <= position_scatter <= limit:
         raise InputError(f"--position-scatter = {position_scatter:g} mm; valid: 0 ≤ s ≤ {limit:.3g} mm "
                          "(a quarter of the smallest radius)")

@@ -55,7 +55,7 @@ def _run_deck(deck: Path, timeout: float, threads: int, json_out: bool, force: b
 def _refine(design_path: Path, sizes: str, cells: str, strain: float, timeout: float, threads: int,
             json_out: bool, plot: Optional[Path], force: bool):
     from ..decks.refine import refinement_study
-    from ..documents import load_document
+    from ..documents import MIN_STRAIN, load_document
     from .common import parse_cells
 
     doc = load_document(design_path, expect=("design", "specimen"))
@@ -67,8 +67,8 @@ def _refine(design_path: Path, sizes: str, cells: str, strain: float, timeout: f
     for h in hs:
         check_mesh("--sizes", h)
     check_finite("--strain", strain, valid="a compressive strain, e.g. -0.2")
-    if not -0.6 <= strain < 0:
-        raise InputError(f"--strain = {strain:g}; valid: a compressive strain in [-0.6, 0)")
+    if not MIN_STRAIN <= strain < 0:
+        raise InputError(f"--strain = {strain:g}; valid: a compressive strain in [{MIN_STRAIN:g}, 0)")
     if len(hs) < 2:
         raise InputError(f"--sizes {sizes!r} needs at least two mesh sizes")
     if any(a <= b for a, b in zip(hs, hs[1:])):

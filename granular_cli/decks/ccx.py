@@ -19,7 +19,7 @@ from typing import Callable
 from .. import BLAS_THREAD_VARS
 from ..errors import InputError, OutputError, SolverError
 
-__all__ = ["CcxRun", "find_ccx", "run_ccx", "check_deck_path", "RESULT_SUFFIXES", "DEFAULT_TIMEOUT_S",
+__all__ = ["CcxRun", "find_ccx", "run_ccx", "check_deck_path", "earlier_results", "RESULT_SUFFIXES", "DEFAULT_TIMEOUT_S",
            "DEFAULT_STALL_S"]
 
 #: the files a ccx run writes beside ``JOB.inp`` (``JOB.log`` is its screen output)
@@ -92,6 +92,21 @@ def check_deck_path(deck: Path) -> Path:
     return deck
 
 
+def earlier_results(deck: Path, *, force: bool) -> list[Path]:
+    """The result files (``RESULT_SUFFIXES``) of an earlier run beside ``deck``, which only
+    ``force`` may replace (else ``OutputError``); a folder where one would go is refused even with
+    it — --force replaces result files, never a folder the user keeps."""
+    existing = [deck.with_suffix(ext) for ext in RESULT_SUFFIXES if deck.with_suffix(ext).exists()]
+    folder = next((p for p in existing if p.is_dir()), None)
+    if folder is not None:
+        raise OutputError(f"{str(folder)!r} is a folder where ccx writes its {folder.suffix} results; "
+                          "valid: move it, or run the deck from another folder")
+    if existing and not force:
+        raise OutputError(f"{str(existing[0])!r} exists (results of an earlier run of {deck.name}); "
+                          "pass --force to replace them")
+    return existing
+
+
 def run_ccx(deck: Path, *, threads: int = 2, timeout_s: float = DEFAULT_TIMEOUT_S,
             stall_s: float = DEFAULT_STALL_S, total_time: float = 1.0,
             progress: Callable[[float], None] | None = None, force: bool = False) -> CcxRun:
@@ -107,15 +122,7 @@ def run_ccx(deck: Path, *, threads: int = 2, timeout_s: float = DEFAULT_TIMEOUT_
     if exe is None:
         raise SolverError("ccx (CalculiX) is not installed; install it with 'apt-get install calculix-ccx'")
     job = deck.with_suffix("")
-    existing = [job.with_suffix(ext) for ext in RESULT_SUFFIXES if job.with_suffix(ext).exists()]
-    folder = next((p for p in existing if p.is_dir()), None)
-    if folder is not None:               # --force replaces result files, never a folder the user keeps
-        raise OutputError(f"{str(folder)!r} is a folder where ccx writes its {folder.suffix} results; "
-                          "valid: move it, or run the deck from another folder")
-    if existing and not force:
-        raise OutputError(f"{str(existing[0])!r} exists (results of an earlier run of {deck.name}); "
-                          "pass --force to replace them")
-    for p in existing:
+    for p in earlier_results(deck, force=force):
         p.unlink(missing_ok=True)
     # every thread knob ccx builds may read (SPOOLES/PARDISO, OpenBLAS/MKL): the granular command
     # sets the BLAS ones to 1 for itself (one_blas_thread), and they must not hold CalculiX to one

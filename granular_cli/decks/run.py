@@ -83,8 +83,8 @@ def check_deck(deck: Path, *, force: bool = False) -> dict:
     """Everything ``run_deck`` refuses before ccx starts (``InputError`` / ``OutputError``, one line):
     not an existing .inp file, no granular meta, not the calculix dialect, cut short, or result
     files of an earlier run beside it (without ``force``).  Returns the deck's meta."""
-    from ..errors import InputError, OutputError
-    from .ccx import RESULT_SUFFIXES, check_deck_path
+    from ..errors import InputError
+    from .ccx import check_deck_path, earlier_results
     from .deck import read_meta
 
     deck = check_deck_path(Path(deck))
@@ -94,14 +94,7 @@ def check_deck(deck: Path, *, force: bool = False) -> dict:
                          "with --dialect calculix")
     _check_meta(deck, meta)
     _check_complete(deck, meta)
-    existing = [deck.with_suffix(ext) for ext in RESULT_SUFFIXES if deck.with_suffix(ext).exists()]
-    folder = next((p for p in existing if p.is_dir()), None)
-    if folder is not None:               # --force replaces result files, never a folder the user keeps
-        raise OutputError(f"{str(folder)!r} is a folder where ccx writes its {folder.suffix} results; "
-                          "valid: move it, or run the deck from another folder")
-    if existing and not force:
-        raise OutputError(f"{str(existing[0])!r} exists (results of an earlier run of {deck.name}); "
-                          "pass --force to replace them")
+    earlier_results(deck, force=force)
     return meta
 
 
