@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -96,19 +97,33 @@ class SpecimenLayout:
 
     def contact_angles(self, body: int, tol_mm: float = TOUCH_MM) -> tuple[float, ...]:
         """Polar angles (rad) about ``body``'s centre of its initial contact points: the
-        directions to the neighbours and walls it touches (gap within ``tol_mm``)."""
+        directions to the neighbours and walls it touches (gap within ``tol_mm``), the
+        particle pairs first, in the order of ``contacts``, then the walls."""
         c = np.asarray(self.bodies[body].centre)
+        pairs, walls = self._by_body.get(body, ((), ()))
         out = []
-        for k in self.contacts:
-            if abs(k.initial_gap) <= tol_mm and body in (k.slave, k.master):
+        for k in pairs:
+            if abs(k.initial_gap) <= tol_mm:
                 other = k.master if body == k.slave else k.slave
                 d = np.asarray(self.bodies[other].centre) - c
                 out.append(math.atan2(d[1], d[0]))
-        for w in self.wall_contacts:
-            if w.body == body and abs(w.initial_gap) <= tol_mm:
+        for w in walls:
+            if abs(w.initial_gap) <= tol_mm:
                 n = self.wall(w.wall).normal
                 out.append(math.atan2(n[1], n[0]))
         return tuple(out)
+
+    @cached_property
+    def _by_body(self) -> dict[int, tuple[list, list]]:
+        """{body: (its particle pairs, its wall pairs)}, each in the layout's order: one pass
+        instead of a scan of every pair per body (a 20×20 specimen's 2400 bodies took 10 s)."""
+        out: dict[int, tuple[list, list]] = {}
+        for k in self.contacts:
+            for b in (k.slave, k.master):
+                out.setdefault(b, ([], []))[0].append(k)
+        for w in self.wall_contacts:
+            out.setdefault(w.body, ([], []))[1].append(w)
+        return out
 
 
 def _walls(width: float, height: float) -> tuple[Wall, ...]:
@@ -148,6 +163,23 @@ def _has_flat_on(part, wall: Wall, tol: float = 1e-6) -> bool:
     return False
 
 
+def _pairs_within(C: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray]:
+    """(p, q) with p < q of the centres ``C`` (n, 2) closer than ``reach``, sorted by p then q.
+
+    F(t) = diag(1, s) with 1 + ε ≤ s ≤ 1 shortens no vector by more than the factor
+    s_min = 1 + ε, so a pair whose affine gap |F(t) D| − (r_p + r_q) comes within m R of
+    touching has |D| < (r_p + r_q + m R) / s_min ≤ (2 r_max + m R) / s_min: no pair the
+    path sampling keeps is left out (a test holds the result equal to all pairs')."""
+    from scipy.spatial import cKDTree
+
+    pq = cKDTree(C).query_pairs(reach, output_type="ndarray")
+    if len(pq) == 0:
+        return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+    pq = np.sort(pq, axis=1)
+    order = np.lexsort((pq[:, 1], pq[:, 0]))
+    return pq[order, 0], pq[order, 1]
+
+
 def specimen_layout(specimen, *, strain: float | None = None, margin: float = DEFAULT_CONTACT_MARGIN,
                     arc_deg: float = ARC_DEG) -> SpecimenLayout:
     """The bodies and contact pairs of ``specimen`` (a ``Specimen`` document) compressed to
@@ -169,8 +201,9 @@ def specimen_layout(specimen, *, strain: float | None = None, margin: float = DE
     r = np.array([b.radius for b in bodies])
     stretch = 1.0 + np.linspace(0.0, 1.0, _PATH_SAMPLES) * eps  # (s,) the y stretch along the path
 
-    # particle pairs: |F(t) D| − (r_p + r_q) over the path, every unordered pair once
-    p_idx, q_idx = np.triu_indices(len(bodies), 1)
+    # particle pairs: |F(t) D| − (r_p + r_q) over the path, every unordered pair once (p < q,
+    # in the order of np.triu_indices), among the pairs a k-d tree finds within reach
+    p_idx, q_idx = _pairs_within(C, (2.0 * float(r.max()) + margin * R) / float(stretch.min()))
     D = C[q_idx] - C[p_idx]
     gaps = np.hypot(D[:, None, 0], D[:, None, 1] * stretch[None, :]) - (r[p_idx] + r[q_idx])[:, None]
     keep = np.flatnonzero(gaps.min(1) < margin * R)

@@ -5,6 +5,7 @@ The ccx test runs the paper's 111-part specimen (P8'→P7', χ = 0.4, 5×3 perio
 mesh to ε_eng = −0.03: measured 75–115 s on 2 threads (docs/decks.md).
 """
 
+import importlib
 import json
 import math
 import re
@@ -411,3 +412,36 @@ def test_paper_specimen_compresses_in_ccx(files):
     # the side walls push back symmetrically (the specimen is mirror-symmetric)
     assert F["LEFT"][-1, 0] > 0 and F["LEFT"][-1, 0] == pytest.approx(-F["RIGHT"][-1, 0], rel=0.05)
     assert max(out["max_contact_pressure_MPa"]) > 0.05
+
+
+@pytest.mark.parametrize("strain,jitter", [(STRAIN, 0.0), (-0.2, 0.0), (-0.6, 0.0), (-0.2, 5e-3)])
+def test_neighbour_search_keeps_exactly_the_pairs_of_a_search_over_all_pairs(specimen, strain, jitter, monkeypatch):
+    """``_pairs_within`` (a k-d tree, the bound |F(t) D| ≥ (1 + ε)|D|) leaves out only pairs the
+    path sampling would drop: the layout is the one every pair gives (np.triu_indices, the
+    search before the k-d tree), contact for contact and wall for wall, in the same order."""
+    from granular_cli.fabrication import perturbed_specimen
+
+    sl = importlib.import_module("granular_cli.decks.specimen_layout")   # the module: the package exports the function
+
+    s = perturbed_specimen(specimen, jitter, seed=1) if jitter else specimen
+    fast = sl.specimen_layout(s, strain=strain)
+    monkeypatch.setattr(sl, "_pairs_within", lambda C, reach: np.triu_indices(len(C), 1))
+    every = sl.specimen_layout(s, strain=strain)
+    assert fast.contacts == every.contacts and fast.wall_contacts == every.wall_contacts
+    assert len(fast.contacts) >= 198
+    assert [fast.contact_angles(b.index) for b in fast.bodies] == [every.contact_angles(b.index) for b in every.bodies]
+
+
+def test_a_large_specimen_lays_out_in_seconds():
+    """20×20 periods (2400 parts): the search over every pair held a 3.4 GB array and the
+    contact angles scanned every pair per body (29 s for `granular make --cells 20x20`); the
+    tree keeps it linear. Checked on what it returns, not on the time: each body's angles are
+    those of its own pairs."""
+    sl = importlib.import_module("granular_cli.decks.specimen_layout")
+    big = make_specimen(make_design(), (20, 20))
+    layout = sl.specimen_layout(big, strain=STRAIN)
+    assert len(layout.bodies) > 2000
+    touching = sum(abs(c.initial_gap) <= sl.TOUCH_MM for c in layout.contacts)
+    angles = sum(len(layout.contact_angles(b.index, tol_mm=sl.TOUCH_MM)) for b in layout.bodies)
+    walls = sum(abs(w.initial_gap) <= sl.TOUCH_MM for w in layout.wall_contacts)
+    assert angles == 2 * touching + walls        # each touching pair seen from both of its bodies
