@@ -285,7 +285,55 @@ class Specimen(Document):
             if _outside_cavity(p.centre, p.radius, self.width_mm, self.height_mm):
                 raise ValueError(f"part {p.id} (centre {list(p.centre)!r}, radius {p.radius:g} mm) lies outside the "
                                  f"cavity [0, {self.width_mm:g}] × [0, {self.height_mm:g}] mm; valid: parts that meet it")
+            material = self.soft_material if p.kind == "soft" else self.hard_material
+            if p.material != material:
+                raise ValueError(f"part {p.id} ({p.kind}) is of material {p.material!r}, but the specimen's {p.kind} "
+                                 f"material is {material!r}; valid: every {p.kind} part of {material!r}")
+        _parts_apart(self.parts)
         return self
+
+
+#: how far two parts' circles may overlap in a specimen document, mm: the exact layouts are tangent
+#: to ~1e-12 mm, and a layout perturbed for the decks (``fabrication.perturbed_specimen``, std
+#: ≤ 0.005 mm per coordinate) starts tangent pairs a few jitters into each other
+MAX_OVERLAP_MM = 0.05
+
+
+def _parts_apart(parts) -> None:
+    """ValueError naming the two parts whose circles overlap most, if by more than
+    MAX_OVERLAP_MM (a hand edit that moved a part onto another: no print or model of it is
+    meaningful)."""
+    worst = _worst_overlap([p.centre for p in parts], [p.radius for p in parts])
+    if worst is not None:
+        a, b, depth = worst
+        pa, pb = sorted((parts[a], parts[b]), key=lambda p: p.id)
+        raise ValueError(f"parts {pa.id} and {pb.id} overlap by {depth:.3g} mm (centres {list(pa.centre)!r} and "
+                         f"{list(pb.centre)!r}, radii {pa.radius:g} and {pb.radius:g} mm); valid: parts whose circles "
+                         f"at most touch (overlap ≤ {MAX_OVERLAP_MM:g} mm), as 'granular specimen' lays them out")
+
+
+def _worst_overlap(centres, radii) -> tuple[int, int, float] | None:
+    """(i, j, depth) of the two circles that overlap most, if by more than MAX_OVERLAP_MM, else
+    None.  Sweep and prune along x: only pairs less than two of the largest radii apart in x are
+    measured (a test holds it to the search over every pair)."""
+    import numpy as np
+
+    c = np.asarray(centres, dtype=float).reshape(-1, 2)
+    r = np.asarray(radii, dtype=float)
+    if len(r) < 2:
+        return None
+    order = np.argsort(c[:, 0], kind="stable")
+    x = c[order, 0]
+    hi = np.searchsorted(x, x + 2.0 * r.max(), side="right")    # order[k + 1 : hi[k]]: within reach in x
+    counts = hi - np.arange(len(x)) - 1
+    k = np.repeat(np.arange(len(x)), counts)
+    step = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    a, b = order[k], order[k + 1 + step]
+    depth = r[a] + r[b] - np.hypot(*(c[a] - c[b]).T)
+    if not len(depth) or depth.max() <= MAX_OVERLAP_MM:
+        return None
+    w = int(np.argmax(depth))
+    return int(a[w]), int(b[w]), float(depth[w])
 
 
 register_document("specimen", Specimen)
@@ -478,6 +526,7 @@ class Scene(Document):
                                      f"[0, {W:g}] × [0, {H:g}] mm; valid: bodies that meet it")
         else:
             _spanning(self.a1, self.a2, "unit cell")
+        self._bodies_apart()
         radii = [d.radius for d in self.discs] + [p.radius for p in self.parts]
         # a jitter or a scatter of centres beyond a quarter of the smallest radius is not an
         # imperfection but overlaps past the contact model's working penetration (``granular scene``)
@@ -491,6 +540,29 @@ class Scene(Document):
                 raise ValueError(f"imperfection {imp.kind} scatter = {imp.scatter:g}; valid: 0 … {top:.3g}"
                                  + ("" if imp.kind == "radius" else " mm (a quarter of the smallest radius)"))
         return self
+
+    def _bodies_apart(self) -> None:
+        """ValueError naming the two bodies whose circles overlap most, if by more than
+        MAX_OVERLAP_MM: a fixture's discs and trimmed pieces, a unit cell's discs with their
+        images in the eight cells around it (A1 = m1 a1, A2 = m2 a2)."""
+        centres = [(d.x, d.y) for d in self.discs] + [p.centre for p in self.parts]
+        radii = [d.radius for d in self.discs] + [p.radius for p in self.parts]
+        names = [f"disc {i}" for i in range(len(self.discs))] + [f"part {p.part}" for p in self.parts]
+        shifts = [(0, 0)]
+        if self.geometry == "unit-cell":
+            shifts += [(i, j) for i in (-1, 0, 1) for j in (-1, 0, 1) if (i, j) != (0, 0)]
+        A1 = (self.cells[0] * self.a1[0], self.cells[0] * self.a1[1])
+        A2 = (self.cells[1] * self.a2[0], self.cells[1] * self.a2[1])
+        n = len(centres)
+        every = [(x + i * A1[0] + j * A2[0], y + i * A1[1] + j * A2[1]) for i, j in shifts for x, y in centres]
+        worst = _worst_overlap(every, radii * len(shifts))
+        if worst is None:
+            return
+        a, b, depth = sorted(worst[:2]) + [worst[2]]
+        shift = tuple(u - v for u, v in zip(shifts[b // n], shifts[a // n]))
+        image = "" if shift == (0, 0) else f" (its image {shift[0]:+d} A1, {shift[1]:+d} A2)"
+        raise ValueError(f"{names[a % n]} and {names[b % n]}{image} overlap by {depth:.3g} mm; valid: bodies whose "
+                         f"circles at most touch (overlap ≤ {MAX_OVERLAP_MM:g} mm), as 'granular scene' lays them out")
 
 
 register_document("scene", Scene)

@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from ..documents import BomLine, Design, Specimen, SpecimenPart
+from ..documents import MAX_COORD_MM, BomLine, Design, Specimen, SpecimenPart
 from ..errors import DesignError, InputError
 from ..tolerances import SNUG_SIZE_MM
 from .frame import LoadingFrame, loading_frame
@@ -59,6 +59,9 @@ def cells_for_size(frame: LoadingFrame, width_mm: float, height_mm: float) -> tu
     for name, value in (("width", width_mm), ("height", height_mm)):
         if not math.isfinite(value) or value <= 0:
             raise InputError(f"fixture {name} = {value:g} mm must be a positive length")
+        if value > MAX_COORD_MM:        # 1e300 mm made a period count of 300 digits in the message
+            raise InputError(f"fixture {name} = {value:g} mm; valid: a length up to {MAX_COORD_MM:g} mm "
+                             "(the coordinates a document holds)")
     if width_mm < w1 - SNUG_SIZE_MM or height_mm < h1 - SNUG_SIZE_MM:
         raise InputError(f"fixture {width_mm:g} × {height_mm:g} mm is smaller than one period of the "
                          f"pattern; the smallest snug fixture is {w1:.3f} × {h1:.3f} mm (--cells 1x1)")

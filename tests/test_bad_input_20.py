@@ -1,0 +1,119 @@
+"""Hand-edited specimen and scene documents whose bodies overlap, or whose parts are of a
+material the specimen does not name, are refused on load in one line (twentieth session: the
+preview drew them, the STL writer printed a set for the unknown material, the simulator started
+from overlapping bodies)."""
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from granular_cli.documents import MAX_OVERLAP_MM, Specimen, _worst_overlap
+from tests.conftest import one_line_error, run_cli
+
+
+@pytest.fixture(scope="module")
+def docs(tmp_path_factory):
+    d = tmp_path_factory.mktemp("docs20")
+    env = {"GRANULAR_DB": str(d / "db.sqlite")}
+    for args in (("design", "-o", "design.json"), ("specimen", "design.json", "--cells", "2x2", "-o", "specimen.json"),
+                 ("scene", "specimen.json", "--strain", "-0.02", "-o", "scene.json"),
+                 ("scene", "design.json", "--strain", "-0.02", "-o", "cell.json")):
+        r = run_cli(*args, cwd=d, env=env)
+        assert r.returncode == 0, r.stderr
+    return d
+
+
+def _edit(src: Path, out: Path, change) -> Path:
+    doc = json.loads(src.read_text())
+    change(doc)
+    out.write_text(json.dumps(doc))
+    return out
+
+
+def _move_part_onto_next(doc):
+    """Part 0's circle moved to 1 mm from part 1's centre (its outline moved with it)."""
+    p, q = doc["parts"][0], doc["parts"][1]
+    dx, dy = q["centre"][0] + 1.0 - p["centre"][0], q["centre"][1] - p["centre"][1]
+    p["centre"] = [p["centre"][0] + dx, p["centre"][1] + dy]
+    p["outline"] = [[x + dx, y + dy, b] for x, y, b in p["outline"]]
+
+
+def _soft_part_of(material):
+    def change(doc):
+        next(p for p in doc["parts"] if p["kind"] == "soft")["material"] = material
+    return change
+
+
+@pytest.mark.parametrize("command", [("export", "preview"), ("export", "stl"), ("export", "dxf")])
+@pytest.mark.parametrize("change,needle", [(_move_part_onto_next, "overlap by"),
+                                           (_soft_part_of("Unobtainium"), "'Unobtainium'"),
+                                           (_soft_part_of("VeroWhite"), "soft material is 'DM60'")])
+def test_an_edited_specimen_is_refused_before_any_output(docs, tmp_path, command, change, needle):
+    bad = _edit(docs / "specimen.json", tmp_path / "bad.json", change)
+    out = tmp_path / "out"
+    r = run_cli(*command, bad, "-o", out, env={"GRANULAR_DB": str(docs / "db.sqlite")})
+    one_line_error(r, needle, "valid:")
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("doc,change,needle", [
+    ("scene.json", lambda d: d["discs"][1].update(x=d["discs"][0]["x"] + 1.0, y=d["discs"][0]["y"]),
+     "disc 0 and disc 1 overlap"),
+    ("cell.json", lambda d: d["discs"][1].update(x=d["discs"][0]["x"] + 1.0, y=d["discs"][0]["y"]),
+     "disc 0 and disc 1 overlap"),
+    # a unit cell narrower than the soft disc: the discs overlap the images one cell over
+    ("cell.json", lambda d: d.update(a1=[10.0, 0.0]), "(its image +1 A1"),
+])
+def test_a_scene_whose_bodies_overlap_is_refused(docs, tmp_path, doc, change, needle):
+    bad = _edit(docs / doc, tmp_path / "bad.json", change)
+    r = run_cli("simulate", bad, "--json", env={"GRANULAR_DB": str(docs / "db.sqlite")})
+    one_line_error(r, needle, "valid:")
+
+
+def test_the_documents_the_tool_writes_pass(docs):
+    """The check is no stricter than the layouts: the CLI's own specimen and scenes load (the
+    fixtures above made them), and so does every layout perturbed as the decks perturb it."""
+    from granular_cli.fabrication import MAX_JITTER_MM, make_specimen, perturbed_specimen
+    from granular_cli.geometry.design import make_design
+
+    assert MAX_JITTER_MM * 5 * math.sqrt(2) < MAX_OVERLAP_MM        # 5 std of a tangent pair's overlap
+    s = make_specimen(make_design(), (5, 3))
+    for seed in range(12):
+        p = perturbed_specimen(s, MAX_JITTER_MM, seed=seed)
+        Specimen.model_validate(json.loads(p.model_dump_json()))     # validated again, as a file is
+
+
+circles = st.lists(st.tuples(st.floats(-50, 50), st.floats(-50, 50), st.floats(0.1, 8.0)), min_size=0, max_size=40)
+
+
+@settings(max_examples=200, deadline=None)
+@given(circles)
+def test_sweep_and_prune_finds_the_worst_overlap_of_every_pair(cs):
+    c = np.array([(x, y) for x, y, _ in cs]).reshape(-1, 2)
+    r = np.array([q for _, _, q in cs])
+    worst = 0.0
+    for i in range(len(r)):
+        for j in range(i + 1, len(r)):
+            worst = max(worst, r[i] + r[j] - math.dist(c[i], c[j]))
+    found = _worst_overlap(c, r)
+    if worst <= MAX_OVERLAP_MM:
+        assert found is None
+    else:
+        i, j, depth = found
+        assert i != j
+        assert depth == pytest.approx(worst, abs=1e-12)                        # the same pair's numbers
+        assert depth == pytest.approx(r[i] + r[j] - math.dist(c[i], c[j]), abs=1e-12)
+
+
+@pytest.mark.parametrize("size", [("1e300", "50.4"), ("84.7", "1e300"), ("2e5", "50.4")])
+def test_an_absurd_fixture_size_is_refused_in_a_short_line(docs, tmp_path, size):
+    """--width 1e300 named a period count of 300 digits (and a particle count of 400) in its error."""
+    r = run_cli("specimen", docs / "design.json", "--width", size[0], "--height", size[1], "-o", tmp_path / "s.json",
+                env={"GRANULAR_DB": str(docs / "db.sqlite")})
+    line = one_line_error(r, "up to 100000 mm")
+    assert len(line) < 200 and not (tmp_path / "s.json").exists()
