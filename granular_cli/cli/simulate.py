@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from .common import check_suffix, console, print_json, progress_bar
+from .common import PLOT_SUFFIXES, check_suffix, console, print_json, progress_bar
 
 __all__ = ["register"]
 
@@ -19,12 +19,20 @@ def simulate(
     frames: Optional[Path] = typer.Option(None, "--frames", help="Write snapshots into this folder."),
     frame_format: str = typer.Option("png", "--frame-format", help="Snapshot format: png or svg."),
     animate: Optional[Path] = typer.Option(None, "--animate", help="Write an animated GIF of the snapshots."),
+    seeds: Optional[str] = typer.Option(None, "--seeds", help="Run the scene once per seed (its jitter's; the "
+                                        "scene's own seed is replaced), e.g. 0-7 or 0,3,5: the median σ_eng(ε), "
+                                        "the seeds' range and each seed's figures."),
+    workers: Optional[int] = typer.Option(None, "--workers", help="With --seeds: processes at a time "
+                                          "(default: one per core)."),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="Draw σ_eng(ε) (with --seeds: every seed, the "
+                                        "median and the range) into a .png/.svg/.pdf."),
     force: bool = typer.Option(False, "--force", help="Replace earlier frames (the folder must hold only "
-                               "frame_NNN.png/.svg files) / overwrite the GIF."),
+                               "frame_NNN.png/.svg files) / overwrite the GIF or the plot."),
 ):
     """Simulate the scene: effects used, time share of each, σ_eng(ε), pairing of the hard discs.
 
-    Example:  granular simulate scene.json --frames frames/ --animate run.gif
+    Examples:  granular simulate scene.json --frames frames/ --animate run.gif
+               granular simulate scene.json --seeds 0-7 --plot seeds.png
     """
     from ..documents import load_document
     from ..errors import InputError
@@ -34,9 +42,29 @@ def simulate(
     if frame_format not in ("png", "svg"):
         raise InputError(f"--frame-format = {frame_format!r}; valid: png, svg")
     check_suffix("--animate", animate, (".gif",), "the animation")
+    check_suffix("--plot", plot, PLOT_SUFFIXES, "a plot")
+    seed_list = None
+    if seeds is not None:
+        from ..sim.ensemble import parse_seeds
+
+        seed_list = parse_seeds(seeds)
+        if frames is not None or animate is not None:
+            raise InputError("--seeds runs the scene once per seed and keeps no snapshots; valid: --frames or "
+                             "--animate on one run (granular scene --seed N), --seeds without them")
+    if workers is not None:
+        from ..sim.ensemble import MAX_WORKERS
+
+        if seed_list is None:
+            raise InputError(f"--workers = {workers} runs the seeds of --seeds side by side; valid: with --seeds")
+        if not 1 <= workers <= MAX_WORKERS:
+            raise InputError(f"--workers = {workers}; valid: 1 … {MAX_WORKERS} processes")
     sc = load_document(scene_file, expect=("scene",))
+    if plot is not None:
+        check_writable(plot, force=force)
     if animate is not None:
         check_writable(animate, force=force)
+    if seed_list is not None:
+        return _seeds(sc, scene_file, seed_list, workers, plot, force, json_out)
     if frames is not None:
         from ..sim.snapshots import check_frames
 
@@ -61,10 +89,16 @@ def simulate(
         from ..sim.snapshots import write_frames
 
         written = [str(p) for p in write_frames(result, frames, frame_format, force=force)]
+    if plot is not None:
+        from ..figures import save_figure
+        from ..sim.ensemble import ensemble_figure, from_result
+
+        save_figure(ensemble_figure(from_result(result)), plot, force=force)
     if json_out:
         out = result.to_dict()
         out["frames"] = written
         out["animation"] = str(animate) if animate is not None else None
+        out["plot"] = str(plot) if plot is not None else None
         return print_json(out)
     from rich.table import Table
 
@@ -113,6 +147,55 @@ def simulate(
         c.print(f"{len(written)} frames -> {frames}")
     if animate is not None:
         c.print(f"animation ({len(result.frames)} frames) -> {animate}")
+    if plot is not None:
+        c.print(f"σ_eng(ε) -> {plot}")
+
+
+def _seeds(sc, scene_file: Path, seeds: list[int], workers, plot, force: bool, json_out: bool):
+    """``--seeds``: the scene once per seed; the median σ_eng(ε), the range, each seed's figures."""
+    from ..sim.ensemble import default_workers, ensemble_figure, run_seeds
+
+    n = default_workers(len(seeds)) if workers is None else workers
+    with progress_bar(f"simulate {scene_file.name}, {len(seeds)} seeds", detail=True) as bar:
+        task = bar.add_task("", total=1.0)
+        ens = run_seeds(sc, seeds, workers=n, progress=lambda f, text: bar.update(task, completed=f, description=text))
+    if plot is not None:
+        from ..figures import save_figure
+
+        save_figure(ensemble_figure(ens), plot, force=force)
+    if json_out:
+        return print_json({**ens.to_dict(), "plot": str(plot) if plot is not None else None})
+    from rich.table import Table
+
+    c = console()
+    c.print(f"effects: {', '.join(ens.effects)}; {len(seeds)} seeds, {ens.workers} at a time, "
+            f"{ens.wall_time_s:.1f} s in all")
+    t = Table(title=f"σ_eng(ε) over seeds {', '.join(map(str, seeds))} — {ens.n_dof} dof (MPa)")
+    for col in ("ε", "median", "least compressive", "most compressive"):
+        t.add_column(col, justify="right")
+    step = max(1, len(ens.strain) // 10)
+    rows = list(range(0, len(ens.strain), step))
+    if rows[-1] != len(ens.strain) - 1:
+        rows.append(len(ens.strain) - 1)
+    for k in rows:
+        t.add_row(f"{ens.strain[k]:.3f}", f"{ens.median[k]:.4f}", f"{ens.low[k]:.4f}", f"{ens.high[k]:.4f}")
+    c.print(t)
+    t = Table(title="each seed")
+    for col in ("seed", f"σ_eng at ε = {ens.strain[-1]:.3f}", "Newton iterations", "converged", "transformed", "run (s)"):
+        t.add_column(col, justify="right")
+    for k, s in enumerate(ens.seeds):
+        t.add_row(str(s), f"{ens.stress_MPa[k, -1]:.4f}", str(ens.iterations[k]), "yes" if ens.converged[k] else "NO",
+                  "yes" if ens.transformed[k] else "no", f"{ens.seed_wall_s[k]:.2f}")
+    c.print(t)
+    spread = ens.spread()
+    if spread == spread:                       # not NaN
+        c.print(f"the seeds' range at ε = {ens.strain[-1]:.3f}: {100 * spread:.1f} % of the median's magnitude")
+    if not ens.converged.all():
+        bad = [str(s) for s, ok in zip(ens.seeds, ens.converged) if not ok]
+        c.print(f"[yellow]warning:[/] seed{'s' if len(bad) > 1 else ''} {', '.join(bad)}: an increment did not "
+                "converge (granular scene --seed N and granular simulate show which)")
+    if plot is not None:
+        c.print(f"σ_eng(ε) of every seed -> {plot}")
 
 
 def register(app: typer.Typer) -> None:

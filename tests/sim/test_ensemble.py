@@ -1,0 +1,93 @@
+"""``granular simulate SCENE --seeds``: the scene once per seed, the median and range of σ_eng(ε).
+
+Each seed's curve must be the one a single run with that seed gives, bit for bit, in this process
+and in spawned workers alike; the summary must be the numbers of those curves."""
+
+import json
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from granular_cli.errors import InputError
+from granular_cli.geometry.design import make_design
+from granular_cli.materials import read_db
+from granular_cli.sim import simulate
+from granular_cli.sim.ensemble import MAX_SEEDS, parse_seeds, run_seeds
+from granular_cli.sim.scene import scene_from_design
+from tests.conftest import one_line_error
+
+
+@pytest.fixture(scope="module")
+def scene():
+    d = make_design()
+    mats = read_db(None)
+    # the 1×1 cell to −0.03: the seeded jitter moves its saddle's path (docs/sim.md), in a second
+    return scene_from_design(d, mats.get(d.soft_material), mats.get(d.hard_material), strain=-0.03)
+
+
+def test_each_seed_is_the_single_run_with_that_seed(scene):
+    ens = run_seeds(scene, [0, 3], workers=1)
+    for k, s in enumerate((0, 3)):
+        one = simulate(scene.model_copy(update={"seed": s}))
+        assert np.array_equal(ens.stress_MPa[k], one.stress_MPa)       # the same run: exactly
+        assert ens.iterations[k] == one.iterations.sum() and ens.converged[k] == one.converged.all()
+    assert np.array_equal(ens.strain, one.strain)
+    assert not np.array_equal(ens.stress_MPa[0], ens.stress_MPa[1])    # the seed does move the path
+
+
+def test_spawned_workers_give_the_same_curves(scene):
+    serial = run_seeds(scene, [1, 2, 4], workers=1)
+    parallel = run_seeds(scene, [1, 2, 4], workers=2)
+    assert parallel.workers == 2 and parallel.seeds == (1, 2, 4)
+    assert np.array_equal(serial.stress_MPa, parallel.stress_MPa)
+    assert np.array_equal(serial.iterations, parallel.iterations)
+
+
+def test_cli_seeds_json_and_plot(cli, tmp_path):
+    d, s, png = tmp_path / "design.json", tmp_path / "scene.json", tmp_path / "seeds.png"
+    assert cli("design", "-o", d).returncode == 0
+    assert cli("scene", d, "--strain", "-0.03", "-o", s).returncode == 0
+    r = cli("simulate", s, "--seeds", "0-2", "--workers", "1", "--json", "--plot", png)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    per = np.array(out["stress_MPa"]["per_seed"])
+    assert out["seeds"] == [0, 1, 2] and per.shape == (3, len(out["strain"]))
+    assert np.allclose(out["stress_MPa"]["median"], np.median(per, axis=0), rtol=0, atol=0)
+    assert out["stress_MPa"]["least"] == per.max(axis=0).tolist()           # σ < 0: the least compressive
+    assert out["stress_MPa"]["most"] == per.min(axis=0).tolist()
+    m = abs(out["stress_MPa"]["median"][-1])
+    assert out["spread_at_last_strain"] == pytest.approx((per[:, -1].max() - per[:, -1].min()) / m, rel=1e-12)
+    assert len(out["iterations"]) == 3 and all(out["converged"]) and out["plot"] == str(png)
+    with Image.open(png) as im:
+        assert im.format == "PNG" and im.size[0] > 300
+    r = cli("simulate", s, "--seeds", "0,2")                                # the tables, in words
+    assert r.returncode == 0, r.stderr
+    assert "median" in r.stdout and "each seed" in r.stdout and "range at ε = -0.030" in r.stdout
+    r = cli("simulate", s, "--plot", tmp_path / "one.svg")                  # one run's curve
+    assert r.returncode == 0 and b"<svg" in (tmp_path / "one.svg").read_bytes()[:2000]
+
+
+@pytest.mark.parametrize("args,needle", [
+    (("--seeds", "3-1"), "'3-1'"), (("--seeds", "-1"), "'-1'"), (("--seeds", "x"), "'x'"),
+    (("--seeds", f"0-{MAX_SEEDS}"), f"asks for {MAX_SEEDS + 1} seeds"), (("--seeds", "1,1"), "a seed twice"),
+    (("--seeds", "0-1", "--workers", "0"), "--workers = 0"), (("--workers", "2",), "with --seeds"),
+    (("--seeds", "0-1", "--frames", "fr"), "keeps no snapshots"), (("--plot", "p.txt"), "'.txt'"),
+])
+def test_bad_seeds_options_are_refused_in_one_line(cli, tmp_path, args, needle):
+    d, s = tmp_path / "design.json", tmp_path / "scene.json"
+    assert cli("design", "-o", d).returncode == 0
+    assert cli("scene", d, "--strain", "-0.02", "-o", s).returncode == 0
+    r = cli("simulate", s, *args, cwd=tmp_path)
+    one_line_error(r, needle, "valid")
+    assert not (tmp_path / "fr").exists() and not (tmp_path / "p.txt").exists()
+
+
+@pytest.mark.parametrize("text,seeds", [("0-3", [0, 1, 2, 3]), ("5", [5]), ("0,3,5", [0, 3, 5]), (" 2-2 ", [2])])
+def test_parse_seeds(text, seeds):
+    assert parse_seeds(text) == seeds
+
+
+def test_parse_seeds_refuses_too_many_listed():
+    with pytest.raises(InputError, match="seeds"):
+        parse_seeds(",".join(str(i) for i in range(MAX_SEEDS + 1)))
