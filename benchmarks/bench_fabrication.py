@@ -1,6 +1,9 @@
 """Benchmark: specimen layout + STL print set + DXF fixture, paper specimen and growing crystals.
 
-Run:  python benchmarks/bench_fabrication.py [--max-cells 100] [--repeat 3]
+Run:  python benchmarks/bench_fabrication.py [--max-cells 70] [--repeat 3]
+
+70 × 70 is the largest square crystal whose print set fits ``stl.MAX_TRIANGLES`` at the default
+chord error (100 × 100 is refused with one line naming a coarser one).
 
 Times are compute only (everything ``granular export stl|dxf`` produces, as
 bytes/text in memory; no disk I/O): the specimen (layout, trimming, document),
@@ -41,7 +44,7 @@ def best(design, cells, repeat):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--max-cells", type=int, default=100)
+    ap.add_argument("--max-cells", type=int, default=70)
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
     design = make_design()
