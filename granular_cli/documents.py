@@ -293,15 +293,24 @@ class Specimen(Document):
         return self
 
 
-#: how far two parts' circles may overlap in a specimen document, mm: the exact layouts are tangent
-#: to ~1e-12 mm, and a layout perturbed for the decks (``fabrication.perturbed_specimen``, std
-#: ≤ 0.005 mm per coordinate) starts tangent pairs a few jitters into each other
+#: how far two bodies' circles may overlap in a specimen or scene document: MAX_OVERLAP_MM, or
+#: MAX_OVERLAP_FRACTION of the smallest radius where that is less (a design of R = 0.1 mm).  The
+#: exact layouts are tangent to ~1e-12 mm; a layout perturbed for the decks
+#: (``fabrication.perturbed_specimen``, std ≤ 0.005 mm per coordinate) starts tangent pairs a few
+#: jitters into each other, within the paper's bound of 0.048 mm
 MAX_OVERLAP_MM = 0.05
+MAX_OVERLAP_FRACTION = 0.02
+
+
+def overlap_tolerance(radii) -> float:
+    """The overlap (mm) a document's circles of ``radii`` may have: MAX_OVERLAP_MM or
+    MAX_OVERLAP_FRACTION of the smallest radius, whichever is less."""
+    return min(MAX_OVERLAP_MM, MAX_OVERLAP_FRACTION * min(radii))
 
 
 def _parts_apart(parts) -> None:
     """ValueError naming the two parts whose circles overlap most, if by more than
-    MAX_OVERLAP_MM (a hand edit that moved a part onto another: no print or model of it is
+    ``overlap_tolerance`` (a hand edit that moved a part onto another: no print or model of it is
     meaningful)."""
     worst = _worst_overlap([p.centre for p in parts], [p.radius for p in parts])
     if worst is not None:
@@ -309,31 +318,35 @@ def _parts_apart(parts) -> None:
         pa, pb = sorted((parts[a], parts[b]), key=lambda p: p.id)
         raise ValueError(f"parts {pa.id} and {pb.id} overlap by {depth:.3g} mm (centres {list(pa.centre)!r} and "
                          f"{list(pb.centre)!r}, radii {pa.radius:g} and {pb.radius:g} mm); valid: parts whose circles "
-                         f"at most touch (overlap ≤ {MAX_OVERLAP_MM:g} mm), as 'granular specimen' lays them out")
+                         f"at most touch (overlap ≤ {overlap_tolerance([p.radius for p in parts]):.3g} mm), as "
+                         "'granular specimen' lays them out")
 
 
 def _worst_overlap(centres, radii) -> tuple[int, int, float] | None:
-    """(i, j, depth) of the two circles that overlap most, if by more than MAX_OVERLAP_MM, else
-    None.  Sweep and prune along x: only pairs less than two of the largest radii apart in x are
-    measured (a test holds it to the search over every pair)."""
+    """(i, j, depth) of the two circles that overlap most, if by more than ``overlap_tolerance``,
+    else None.  Two circles overlap only within twice the larger one's radius of its centre, so each
+    circle's k-d tree neighbours within 2 r_i find every overlapping pair (from its larger
+    circle): linear in the circles however the layout is shaped, and one outsized radius costs
+    one long query, not a search of every pair (a test holds it to the search over every pair)."""
     import numpy as np
+    from scipy.spatial import cKDTree
 
     c = np.asarray(centres, dtype=float).reshape(-1, 2)
     r = np.asarray(radii, dtype=float)
     if len(r) < 2:
         return None
-    order = np.argsort(c[:, 0], kind="stable")
-    x = c[order, 0]
-    hi = np.searchsorted(x, x + 2.0 * r.max(), side="right")    # order[k + 1 : hi[k]]: within reach in x
-    counts = hi - np.arange(len(x)) - 1
-    k = np.repeat(np.arange(len(x)), counts)
-    step = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
-    a, b = order[k], order[k + 1 + step]
+    near = cKDTree(c).query_ball_point(c, 2.0 * r, return_sorted=False)
+    counts = np.fromiter((len(v) for v in near), dtype=np.intp, count=len(near))
+    a = np.repeat(np.arange(len(r)), counts)
+    b = np.concatenate([np.asarray(v, dtype=np.intp) for v in near]) if counts.sum() else np.zeros(0, np.intp)
+    keep = a != b
+    a, b = a[keep], b[keep]
     depth = r[a] + r[b] - np.hypot(*(c[a] - c[b]).T)
-    if not len(depth) or depth.max() <= MAX_OVERLAP_MM:
+    if not len(depth) or depth.max() <= overlap_tolerance(r):
         return None
     w = int(np.argmax(depth))
-    return int(a[w]), int(b[w]), float(depth[w])
+    i, j = sorted((int(a[w]), int(b[w])))
+    return i, j, float(depth[w])
 
 
 register_document("specimen", Specimen)
@@ -478,8 +491,9 @@ class ScenePart(BaseModel):
 class Scene(Document):
     """What the built-in simulator runs: geometry, materials, interactions, loading.
 
-    ``geometry = "unit-cell"``: a periodic cell spanned by A1 = m1·a1, A2 = m2·a2 (mm)
-    holding ``discs`` (mm, L = soft, S = hard).  ``"fixture"``: the full specimen in its
+    ``geometry = "unit-cell"``: a periodic cell of ``cells`` = (m1, m2) primitive cells of the
+    pattern, spanned by ``a1`` and ``a2`` — the whole cell's vectors, m1 and m2 times the
+    pattern's (mm) — holding ``discs`` (mm, L = soft, S = hard).  ``"fixture"``: the full specimen in its
     walls — a1 = (W0, 0) and a2 = (0, H0) span the cavity [0, W0] × [0, H0] (y is the
     loading direction, the top wall is the plate moved to y = (1 + ε) H0), ``discs`` the
     whole soft and hard discs and ``parts`` the trimmed soft pieces; ``loading.theta_deg``
@@ -543,16 +557,15 @@ class Scene(Document):
 
     def _bodies_apart(self) -> None:
         """ValueError naming the two bodies whose circles overlap most, if by more than
-        MAX_OVERLAP_MM: a fixture's discs and trimmed pieces, a unit cell's discs with their
-        images in the eight cells around it (A1 = m1 a1, A2 = m2 a2)."""
+        ``overlap_tolerance``: a fixture's discs and trimmed pieces, a unit cell's discs with their
+        images in the eight cells around it (shifted by ±a1, ±a2: the whole cell's vectors)."""
         centres = [(d.x, d.y) for d in self.discs] + [p.centre for p in self.parts]
         radii = [d.radius for d in self.discs] + [p.radius for p in self.parts]
         names = [f"disc {i}" for i in range(len(self.discs))] + [f"part {p.part}" for p in self.parts]
         shifts = [(0, 0)]
         if self.geometry == "unit-cell":
             shifts += [(i, j) for i in (-1, 0, 1) for j in (-1, 0, 1) if (i, j) != (0, 0)]
-        A1 = (self.cells[0] * self.a1[0], self.cells[0] * self.a1[1])
-        A2 = (self.cells[1] * self.a2[0], self.cells[1] * self.a2[1])
+        A1, A2 = self.a1, self.a2             # the whole periodic cell's vectors (m1 a1, m2 a2 of the pattern)
         n = len(centres)
         every = [(x + i * A1[0] + j * A2[0], y + i * A1[1] + j * A2[1]) for i, j in shifts for x, y in centres]
         worst = _worst_overlap(every, radii * len(shifts))
@@ -560,9 +573,10 @@ class Scene(Document):
             return
         a, b, depth = sorted(worst[:2]) + [worst[2]]
         shift = tuple(u - v for u, v in zip(shifts[b // n], shifts[a // n]))
-        image = "" if shift == (0, 0) else f" (its image {shift[0]:+d} A1, {shift[1]:+d} A2)"
+        image = "" if shift == (0, 0) else f" (its image {shift[0]:+d} a1, {shift[1]:+d} a2)"
         raise ValueError(f"{names[a % n]} and {names[b % n]}{image} overlap by {depth:.3g} mm; valid: bodies whose "
-                         f"circles at most touch (overlap ≤ {MAX_OVERLAP_MM:g} mm), as 'granular scene' lays them out")
+                         f"circles at most touch (overlap ≤ {overlap_tolerance(radii):.3g} mm), as 'granular scene' "
+                         "lays them out")
 
 
 register_document("scene", Scene)

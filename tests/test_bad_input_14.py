@@ -144,6 +144,8 @@ def test_scene_refuses_swapped_materials_in_a_document(work, docs, kind):
     doc["soft_material"], doc["hard_material"] = "VeroWhite", "DM60"
     if kind == "specimen":
         doc["design"].update(soft_material="VeroWhite", hard_material="DM60")
+        for part in doc["parts"] + doc["dropped"]:       # swapped throughout (a part of another
+            part["material"] = {"DM60": "VeroWhite", "VeroWhite": "DM60"}[part["material"]]   # material: refused on load)
     (work / "swapped.json").write_text(json.dumps(doc))
     r = run_cli("scene", "swapped.json", "-o", "scene.json", cwd=work)
     one_line_error(r, "hard material 'DM60'", "soft material 'VeroWhite'", "not stiffer")

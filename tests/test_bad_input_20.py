@@ -12,7 +12,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from granular_cli.documents import MAX_OVERLAP_MM, Specimen, _worst_overlap
+from granular_cli.documents import MAX_OVERLAP_MM, Specimen, _worst_overlap, overlap_tolerance
 from tests.conftest import one_line_error, run_cli
 
 
@@ -22,7 +22,8 @@ def docs(tmp_path_factory):
     env = {"GRANULAR_DB": str(d / "db.sqlite")}
     for args in (("design", "-o", "design.json"), ("specimen", "design.json", "--cells", "2x2", "-o", "specimen.json"),
                  ("scene", "specimen.json", "--strain", "-0.02", "-o", "scene.json"),
-                 ("scene", "design.json", "--strain", "-0.02", "-o", "cell.json")):
+                 ("scene", "design.json", "--strain", "-0.02", "-o", "cell.json"),
+                 ("scene", "design.json", "--cells", "2x2", "--strain", "-0.02", "-o", "cell22.json")):
         r = run_cli(*args, cwd=d, env=env)
         assert r.returncode == 0, r.stderr
     return d
@@ -67,7 +68,9 @@ def test_an_edited_specimen_is_refused_before_any_output(docs, tmp_path, command
     ("cell.json", lambda d: d["discs"][1].update(x=d["discs"][0]["x"] + 1.0, y=d["discs"][0]["y"]),
      "disc 0 and disc 1 overlap"),
     # a unit cell narrower than the soft disc: the discs overlap the images one cell over
-    ("cell.json", lambda d: d.update(a1=[10.0, 0.0]), "(its image +1 A1"),
+    ("cell.json", lambda d: d.update(a1=[10.0, 0.0]), " a1, "),
+    # a 2×2 cell's a1 and a2 are the whole cell's: shrunk by a tenth, its discs overlap the images
+    ("cell22.json", lambda d: d.update(a1=[0.9 * d["a1"][0], 0.9 * d["a1"][1]]), "(its image"),
 ])
 def test_a_scene_whose_bodies_overlap_is_refused(docs, tmp_path, doc, change, needle):
     bad = _edit(docs / doc, tmp_path / "bad.json", change)
@@ -81,8 +84,9 @@ def test_the_documents_the_tool_writes_pass(docs):
     from granular_cli.fabrication import MAX_JITTER_MM, make_specimen, perturbed_specimen
     from granular_cli.geometry.design import make_design
 
-    assert MAX_JITTER_MM * 5 * math.sqrt(2) < MAX_OVERLAP_MM        # 5 std of a tangent pair's overlap
     s = make_specimen(make_design(), (5, 3))
+    tol = overlap_tolerance([p.radius for p in s.parts])
+    assert MAX_JITTER_MM * 5 * math.sqrt(2) < tol <= MAX_OVERLAP_MM    # 5 std of a tangent pair's overlap
     for seed in range(12):
         p = perturbed_specimen(s, MAX_JITTER_MM, seed=seed)
         Specimen.model_validate(json.loads(p.model_dump_json()))     # validated again, as a file is
@@ -101,7 +105,7 @@ def test_sweep_and_prune_finds_the_worst_overlap_of_every_pair(cs):
         for j in range(i + 1, len(r)):
             worst = max(worst, r[i] + r[j] - math.dist(c[i], c[j]))
     found = _worst_overlap(c, r)
-    if worst <= MAX_OVERLAP_MM:
+    if len(r) < 2 or worst <= overlap_tolerance(r):
         assert found is None
     else:
         i, j, depth = found
@@ -117,3 +121,32 @@ def test_an_absurd_fixture_size_is_refused_in_a_short_line(docs, tmp_path, size)
                 env={"GRANULAR_DB": str(docs / "db.sqlite")})
     line = one_line_error(r, "up to 100000 mm")
     assert len(line) < 200 and not (tmp_path / "s.json").exists()
+
+
+def test_the_overlap_search_stays_linear_on_a_long_thin_layout():
+    """A column of 20 000 tangent circles (a 1×N crystal, or a specimen 1 period wide): sorted
+    along x alone, every pair was a candidate (5.2 GB for the 2000 discs of a 1×1000 cell)."""
+    n = 20_000
+    centres = np.column_stack([np.zeros(n), 2.0 * np.arange(n)])
+    assert _worst_overlap(centres, np.ones(n)) is None
+    centres[123, 1] -= 0.5                                  # one circle pushed into its neighbour
+    i, j, depth = _worst_overlap(centres, np.ones(n))
+    assert (i, j) == (122, 123) and depth == pytest.approx(0.5, abs=1e-12)
+
+
+def test_one_outsized_radius_costs_one_long_query():
+    c = np.column_stack([np.arange(5000) * 3.0, np.zeros(5000)])
+    r = np.ones(5000)
+    r[10] = 1e4                                              # a hand-edited radius: covers them all
+    i, j, depth = _worst_overlap(c, r)
+    assert 10 in (i, j) and depth > 9000
+
+
+def test_the_overlap_allowed_scales_down_with_small_particles():
+    """0.05 mm is nothing on the paper's 2.4 mm discs but half of a 0.1 mm one: below 2.5 mm radius
+    the bound is 2 % of the smallest radius."""
+    assert overlap_tolerance([6.0, 2.4]) == pytest.approx(0.048)
+    assert overlap_tolerance([0.1, 0.04]) == pytest.approx(0.0008)
+    assert overlap_tolerance([1000.0]) == MAX_OVERLAP_MM
+    c = np.array([[0.0, 0.0], [0.079, 0.0]])                 # two r = 0.04 mm discs 0.001 mm into each other
+    assert _worst_overlap(c, [0.04, 0.04])[2] == pytest.approx(0.001)

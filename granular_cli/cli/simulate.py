@@ -19,9 +19,9 @@ def simulate(
     frames: Optional[Path] = typer.Option(None, "--frames", help="Write snapshots into this folder."),
     frame_format: str = typer.Option("png", "--frame-format", help="Snapshot format: png or svg."),
     animate: Optional[Path] = typer.Option(None, "--animate", help="Write an animated GIF of the snapshots."),
-    seeds: Optional[str] = typer.Option(None, "--seeds", help="Run the scene once per seed (its jitter's; the "
-                                        "scene's own seed is replaced), e.g. 0-7 or 0,3,5: the median σ_eng(ε), "
-                                        "the seeds' range and each seed's figures."),
+    seeds: Optional[str] = typer.Option(None, "--seeds", help="Run the scene once per seed, as granular scene "
+                                        "--seed N writes it (the jitter's and the imperfections' seeds), e.g. 0-7 "
+                                        "or 0,3,5: the median σ_eng(ε), the seeds' range and each seed's figures."),
     workers: Optional[int] = typer.Option(None, "--workers", help="With --seeds: processes at a time "
                                           "(default: one per core)."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Draw σ_eng(ε) (with --seeds: every seed, the "
@@ -181,15 +181,16 @@ def _seeds(sc, scene_file: Path, seeds: list[int], workers, plot, force: bool, j
         t.add_row(f"{ens.strain[k]:.3f}", f"{ens.median[k]:.4f}", f"{ens.low[k]:.4f}", f"{ens.high[k]:.4f}")
     c.print(t)
     t = Table(title="each seed")
-    for col in ("seed", f"σ_eng at ε = {ens.strain[-1]:.3f}", "Newton iterations", "converged", "transformed", "run (s)"):
+    for col in ("seed", f"σ_eng at ε = {ens.strain[ens.peak]:.3f}", "Newton iterations", "converged", "transformed",
+                "run (s)"):
         t.add_column(col, justify="right")
     for k, s in enumerate(ens.seeds):
-        t.add_row(str(s), f"{ens.stress_MPa[k, -1]:.4f}", str(ens.iterations[k]), "yes" if ens.converged[k] else "NO",
+        t.add_row(str(s), f"{ens.stress_MPa[k, ens.peak]:.4f}", str(ens.iterations[k]), "yes" if ens.converged[k] else "NO",
                   "yes" if ens.transformed[k] else "no", f"{ens.seed_wall_s[k]:.2f}")
     c.print(t)
     spread = ens.spread()
     if spread == spread:                       # not NaN
-        c.print(f"the seeds' range at ε = {ens.strain[-1]:.3f}: {100 * spread:.1f} % of the median's magnitude")
+        c.print(f"the seeds' range at ε = {ens.strain[ens.peak]:.3f}: {100 * spread:.1f} % of the median's magnitude")
     if not ens.converged.all():
         bad = [str(s) for s, ok in zip(ens.seeds, ens.converged) if not ok]
         c.print(f"[yellow]warning:[/] seed{'s' if len(bad) > 1 else ''} {', '.join(bad)}: an increment did not "

@@ -1,13 +1,14 @@
 """One scene over several seeds: how far σ_eng(ε) moves with the seeded jitter (``granular
 simulate SCENE --seeds 0-7``).
 
-A scene's bodies start moved by a seeded jitter (``Scene.perturbation_mm``, ``Scene.seed``, and
-the seeded scatter of its imperfections); on the full specimen the path branches with it — the
+A scene's bodies start moved by a seeded jitter (``Scene.perturbation_mm``, ``Scene.seed``) and
+scattered by its seeded imperfections; on the full specimen the path branches with it — the
 defaults' RMS against CalculiX runs 11–21 % over seeds 0–7 while one seed gives one figure
 (docs/sim.md, "Which level to pick").  ``run_seeds`` runs the same scene once per seed (in
 worker processes when asked) and ``Ensemble`` holds every seed's curve and what a reader wants of
-them: the median, the range and the spread at the last strain.  Each seed's run is the one
-``simulate(scene with that seed)`` gives, bit for bit (tested).
+them: the median, the range and the spread at the most compressive strain.  Each seed's run is
+the one ``simulate`` gives on the scene ``granular scene … --seed N`` writes (``with_seed``: the
+jitter's and every imperfection's seed set to N), bit for bit (tested).
 """
 
 from __future__ import annotations
@@ -18,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Ensemble", "run_seeds", "ensemble_figure", "default_workers", "from_result", "MAX_SEEDS", "MAX_WORKERS",
-           "parse_seeds"]
+__all__ = ["Ensemble", "run_seeds", "with_seed", "ensemble_figure", "default_workers", "from_result", "MAX_SEEDS",
+           "MAX_WORKERS", "parse_seeds"]
 
 #: the most seeds one ensemble runs (the paper's specimen at the defaults: ≈ 5 s a seed on one core)
 MAX_SEEDS = 64
@@ -36,15 +37,22 @@ def parse_seeds(text: str, name: str = "--seeds") -> list[int]:
 
     valid = f"valid: seeds 0 … {MAX_SEED} as a range like 0-7 or a list like 0,2,5, at most {MAX_SEEDS} of them"
     t = text.strip()
+
+    def number(v: str) -> int:             # digits only: int() also reads '1_0', '+3' and '٣'
+        v = v.strip()
+        if not (v.isascii() and v.isdigit()):
+            raise ValueError(v)
+        return int(v)
+
     try:
         if "-" in t and "," not in t:
-            lo, hi = (int(v) for v in t.split("-"))
+            lo, hi = (number(v) for v in t.split("-"))
             if lo > hi:
                 raise ValueError(t)
             count = hi - lo + 1
             seeds = list(range(lo, hi + 1)) if count <= MAX_SEEDS else None
         else:
-            seeds = [int(v) for v in t.split(",")]
+            seeds = [number(v) for v in t.split(",")]
             count = len(seeds)
     except ValueError:
         raise InputError(f"{name} = {text!r}; {valid}") from None
@@ -89,11 +97,17 @@ class Ensemble:
         """The most compressive stress of the seeds at each increment."""
         return self.stress_MPa.min(axis=0)
 
+    @property
+    def peak(self) -> int:
+        """The increment of the most compressive strain (the last one unless the path unloads)."""
+        return int(np.argmin(self.strain))
+
     def spread(self) -> float:
-        """The seeds' range of σ_eng at the last increment over the median's magnitude there (a
-        fraction; NaN when the median is 0)."""
-        m = abs(float(self.median[-1]))
-        return float(self.low[-1] - self.high[-1]) / m if m > 0 else float("nan")
+        """The seeds' range of σ_eng at the most compressive strain over the median's magnitude
+        there (a fraction; NaN when the median is 0)."""
+        k = self.peak
+        m = abs(float(self.median[k]))
+        return float(self.low[k] - self.high[k]) / m if m > 0 else float("nan")
 
     def to_dict(self) -> dict:
         spread = self.spread()
@@ -101,7 +115,8 @@ class Ensemble:
                 "strain": self.strain.tolist(),
                 "stress_MPa": {"median": self.median.tolist(), "least": self.low.tolist(),
                                "most": self.high.tolist(), "per_seed": self.stress_MPa.tolist()},
-                "spread_at_last_strain": spread if np.isfinite(spread) else None,
+                "peak_strain": float(self.strain[self.peak]),
+                "spread_at_peak_strain": spread if np.isfinite(spread) else None,
                 "iterations": self.iterations.tolist(), "converged": self.converged.tolist(),
                 "transformed": self.transformed.tolist(), "seed_wall_time_s": self.seed_wall_s.tolist(),
                 "wall_time_s": self.wall_time_s, "workers": self.workers}
@@ -115,17 +130,36 @@ def _run_one(scene_json: str, seed: int) -> dict:
     from ..documents import Scene
     from .simulate import simulate
 
-    scene = Scene.model_validate_json(scene_json).model_copy(update={"seed": seed})
-    r = simulate(scene)
+    r = simulate(with_seed(Scene.model_validate_json(scene_json), seed))
     return {"seed": seed, "strain": r.strain.tolist(), "stress": r.stress_MPa.tolist(),
             "iterations": int(np.sum(r.iterations)), "converged": bool(np.all(r.converged)),
             "transformed": bool(r.transformed), "wall": float(r.wall_time_s), "effects": list(r.effects),
             "n_dof": int(r.n_dof)}
 
 
+def with_seed(scene, seed: int):
+    """``scene`` as ``granular scene … --seed N`` writes it for N = ``seed``: the jitter's seed and
+    every imperfection's."""
+    imps = tuple(i.model_copy(update={"seed": seed}) for i in scene.imperfections)
+    return scene.model_copy(update={"seed": seed, "imperfections": imps})
+
+
+def _failed(seed: int, exc: BaseException):
+    """The error of one seed's run, named by its seed (the project's errors keep their kind)."""
+    from ..errors import GranularError
+
+    if isinstance(exc, GranularError):
+        return type(exc)(f"seed {seed}: {exc}")
+    return exc
+
+
 def run_seeds(scene, seeds: list[int], *, workers: int = 1, progress=None) -> Ensemble:
-    """Run ``scene`` once per seed of ``seeds`` (its own ``seed`` is replaced), ``workers``
-    processes at a time (1: in this process).  ``progress(fraction, text)`` after each seed."""
+    """Run ``scene`` once per seed of ``seeds`` (``with_seed``: its jitter's and its imperfections'
+    seeds replaced), ``workers`` processes at a time (1: in this process).  ``progress(fraction,
+    text)`` after each seed.  A seed whose run fails stops the rest with its error, named by the
+    seed."""
+    from ..errors import SolverError
+
     t0 = time.perf_counter()
     text = scene.model_dump_json()
     runs: dict[int, dict] = {}
@@ -139,23 +173,43 @@ def run_seeds(scene, seeds: list[int], *, workers: int = 1, progress=None) -> En
     workers = max(1, min(int(workers), len(seeds)))
     if workers == 1:
         for s in seeds:
-            done(_run_one(text, s))
+            try:
+                run = _run_one(text, s)
+            except Exception as exc:
+                raise _failed(s, exc) from None
+            done(run)
     else:
         import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor, as_completed
+        from concurrent.futures import ProcessPoolExecutor
+        from concurrent.futures.process import BrokenProcessPool
 
         # spawned, not forked: a worker imports the simulator afresh (numba's cache loads in a
         # fraction of a second) instead of inheriting this process's threads and signal handlers
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
         try:
-            for fut in as_completed([pool.submit(_run_one, text, s) for s in seeds]):
-                done(fut.result())
+            futures = {pool.submit(_run_one, text, s): s for s in seeds}
+            from concurrent.futures import as_completed
+
+            for fut in as_completed(futures):
+                try:
+                    run = fut.result()
+                except BrokenProcessPool:
+                    left = [str(s) for s in seeds if s not in runs]
+                    raise SolverError(f"a worker process ended without its result (killed, or out of memory) "
+                                      f"while seeds {', '.join(left)} were to run; the {len(runs)} seeds "
+                                      f"finished are not kept — rerun, with fewer --workers if memory is short"
+                                      ) from None
+                except Exception as exc:
+                    raise _failed(futures[fut], exc) from None
+                done(run)
         finally:                           # an error or an interrupt: the seeds not started are dropped
             pool.shutdown(wait=True, cancel_futures=True)
     ordered = [runs[s] for s in seeds]
     strain = np.array(ordered[0]["strain"])
     for r in ordered[1:]:                  # the schedule is the scene's loading's, whatever the seed
-        assert np.array_equal(r["strain"], strain), "seeds gave different strain schedules"
+        if not np.array_equal(r["strain"], strain):
+            raise SolverError(f"seed {r['seed']} ran the strain schedule {r['strain']} against seed "
+                              f"{ordered[0]['seed']}'s {strain.tolist()}: not one scene")
     return Ensemble(seeds=tuple(seeds), strain=strain, stress_MPa=np.array([r["stress"] for r in ordered]),
                     iterations=np.array([r["iterations"] for r in ordered]),
                     converged=np.array([r["converged"] for r in ordered]),

@@ -432,15 +432,19 @@ def test_neighbour_search_keeps_exactly_the_pairs_of_a_search_over_all_pairs(spe
     assert [fast.contact_angles(b.index) for b in fast.bodies] == [every.contact_angles(b.index) for b in every.bodies]
 
 
-def test_a_large_specimen_lays_out_in_seconds():
+def test_a_large_specimen_lays_out_in_seconds(monkeypatch):
     """20×20 periods (2400 parts): the search over every pair held a 3.4 GB array and the
     contact angles scanned every pair per body (29 s for `granular make --cells 20x20`); the
     tree keeps it linear. Checked on what it returns, not on the time: each body's angles are
     those of its own pairs."""
     sl = importlib.import_module("granular_cli.decks.specimen_layout")
     big = make_specimen(make_design(), (20, 20))
+    seen = []
+    within = sl._pairs_within
+    monkeypatch.setattr(sl, "_pairs_within", lambda C, reach: seen.append(within(C, reach)) or seen[-1])
     layout = sl.specimen_layout(big, strain=STRAIN)
-    assert len(layout.bodies) > 2000
+    n = len(layout.bodies)
+    assert n > 2000 and len(seen[0][0]) < 20 * n           # candidates linear in the bodies, not n²/2
     touching = sum(abs(c.initial_gap) <= sl.TOUCH_MM for c in layout.contacts)
     angles = sum(len(layout.contact_angles(b.index, tol_mm=sl.TOUCH_MM)) for b in layout.bodies)
     walls = sum(abs(w.initial_gap) <= sl.TOUCH_MM for w in layout.wall_contacts)

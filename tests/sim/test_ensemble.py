@@ -57,7 +57,8 @@ def test_cli_seeds_json_and_plot(cli, tmp_path):
     assert out["stress_MPa"]["least"] == per.max(axis=0).tolist()           # σ < 0: the least compressive
     assert out["stress_MPa"]["most"] == per.min(axis=0).tolist()
     m = abs(out["stress_MPa"]["median"][-1])
-    assert out["spread_at_last_strain"] == pytest.approx((per[:, -1].max() - per[:, -1].min()) / m, rel=1e-12)
+    assert out["peak_strain"] == out["strain"][-1] == -0.03
+    assert out["spread_at_peak_strain"] == pytest.approx((per[:, -1].max() - per[:, -1].min()) / m, rel=1e-12)
     assert len(out["iterations"]) == 3 and all(out["converged"]) and out["plot"] == str(png)
     with Image.open(png) as im:
         assert im.format == "PNG" and im.size[0] > 300
@@ -73,6 +74,7 @@ def test_cli_seeds_json_and_plot(cli, tmp_path):
     (("--seeds", f"0-{MAX_SEEDS}"), f"asks for {MAX_SEEDS + 1} seeds"), (("--seeds", "1,1"), "a seed twice"),
     (("--seeds", "0-1", "--workers", "0"), "--workers = 0"), (("--workers", "2",), "with --seeds"),
     (("--seeds", "0-1", "--frames", "fr"), "keeps no snapshots"), (("--plot", "p.txt"), "'.txt'"),
+    (("--seeds", "1_0"), "'1_0'"), (("--seeds", "+3"), "'+3'"), (("--seeds", "\u0663"), "valid"),
 ])
 def test_bad_seeds_options_are_refused_in_one_line(cli, tmp_path, args, needle):
     d, s = tmp_path / "design.json", tmp_path / "scene.json"
@@ -91,3 +93,44 @@ def test_parse_seeds(text, seeds):
 def test_parse_seeds_refuses_too_many_listed():
     with pytest.raises(InputError, match="seeds"):
         parse_seeds(",".join(str(i) for i in range(MAX_SEEDS + 1)))
+
+
+def test_a_seed_runs_the_scene_granular_scene_writes_for_it(cli, tmp_path):
+    """--seeds N sets the imperfections' seeds as well as the jitter's, as granular scene --seed N
+    does: the ensemble's seed 2 is the scene written with --seed 2, bit for bit."""
+    d = tmp_path / "design.json"
+    assert cli("design", "-o", d).returncode == 0
+    for seed in (0, 2):
+        r = cli("scene", d, "--strain", "-0.03", "--radius-scatter", "0.02", "--position-scatter", "0.05",
+                "--seed", seed, "-o", tmp_path / f"rs{seed}.json")
+        assert r.returncode == 0, r.stderr
+    ens = json.loads(cli("simulate", tmp_path / "rs0.json", "--seeds", "0,2", "--workers", "1", "--json").stdout)
+    for k, seed in enumerate((0, 2)):
+        one = json.loads(cli("simulate", tmp_path / f"rs{seed}.json", "--json").stdout)
+        assert ens["stress_MPa"]["per_seed"][k] == one["stress_MPa"]
+
+
+def test_the_spread_is_taken_at_the_most_compressive_strain(scene):
+    """An unloading path ends at ε = 0, where σ ≈ 0 and a range over the median says nothing."""
+    from granular_cli.documents import SceneLoading
+
+    there_and_back = scene.model_copy(update={"loading": SceneLoading(
+        theta_deg=scene.loading.theta_deg, path=(-0.03, 0.0), d_strain=scene.loading.d_strain)})
+    ens = run_seeds(there_and_back, [0, 1], workers=1)
+    assert ens.strain[-1] == 0.0 and ens.strain[ens.peak] == -0.03
+    k = ens.peak
+    assert ens.spread() == pytest.approx((ens.low[k] - ens.high[k]) / abs(ens.median[k]), rel=1e-12)
+    assert ens.spread() < 0.5
+
+
+def test_an_error_in_a_worker_is_one_line_naming_the_seed(cli, tmp_path):
+    d, s = tmp_path / "design.json", tmp_path / "scene.json"
+    assert cli("design", "-o", d).returncode == 0
+    assert cli("scene", d, "--strain", "-0.02", "-o", s).returncode == 0
+    doc = json.loads(s.read_text())
+    for disc in doc["discs"]:
+        disc["kind"] = "S"                      # loads, but the simulator needs a soft disc
+    bad = tmp_path / "hard-only.json"
+    bad.write_text(json.dumps(doc))
+    for workers in ("1", "2"):
+        one_line_error(cli("simulate", bad, "--seeds", "3-4", "--workers", workers), "seed 3: ", "soft")

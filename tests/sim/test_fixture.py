@@ -175,12 +175,12 @@ def test_scattered_bodies_follow_the_trimming_rules():
     h = 2 * math.pi * R / (6 * rings)
     small = 0.5 * TRIM_FRACTION * h
     discs = (DiscDoc(kind="L", x=20.0, y=H - R + 1.0, radius=R),          # 1 mm into the top wall: trimmed
-             DiscDoc(kind="L", x=R - small, y=15.0, radius=R),            # a hair into the left wall: moved in
+             DiscDoc(kind="L", x=R - small, y=12.0, radius=R),            # a hair into the left wall: moved in
              DiscDoc(kind="L", x=W - R + 1.0, y=R - 1.0, radius=R),       # into the right and bottom walls: corner
              DiscDoc(kind="S", x=W - r + 0.2, y=20.0, radius=r),          # hard, 0.2 mm into the right wall
              DiscDoc(kind="L", x=R - small, y=H - R + 1.0, radius=R))     # deep into the top, a hair into the left
-    clear = ScenePart(part=7, shape="segment", centre=(12.0, 8.0), radius=R,      # its disc is inside now
-                      outline=tuple(piece_outline((12.0, 8.0), R, (0.0, 0.0, W, H))))
+    clear = ScenePart(part=7, shape="segment", centre=(20.0, 12.0), radius=R,     # its disc is inside now
+                      outline=tuple(piece_outline((20.0, 12.0), R, (0.0, 0.0, W, H))))
     zero = (SceneImperfection(kind="radius", scatter=0.0),)
     sc = Scene(geometry="fixture", a1=(W, 0.0), a2=(0.0, H), discs=discs, parts=(clear,), thickness_mm=1.0,
                soft_material=scene_material(SOFT), hard_material=scene_material(HARD),
@@ -191,7 +191,7 @@ def test_scattered_bodies_follow_the_trimming_rules():
     assert o0 is not None and sum(1 for v in o0 if v[2] == 0.0) == 1 and max(v[1] for v in o0) == pytest.approx(H)
     assert o1 is None and c1[0] == pytest.approx(R)                       # touches the left wall
     assert o2 is not None and sum(1 for v in o2 if v[2] == 0.0) == 2       # two straight edges: a corner
-    assert o3 is None and np.allclose(c3, (12.0, 8.0))                     # whole again, unmoved
+    assert o3 is None and np.allclose(c3, (20.0, 12.0))                    # whole again, unmoved
     assert hard_c[0, 0] == pytest.approx(W - r) and hard_r[0] == r
     # cut by the top only, after it was moved off the left wall it barely crossed: no sliver edge
     assert o4 is not None and sum(1 for v in o4 if v[2] == 0.0) == 1 and c4[0] == pytest.approx(R)
