@@ -194,10 +194,11 @@ def run_seeds(scene, seeds: list[int], *, workers: int = 1, progress=None) -> En
                 try:
                     run = fut.result()
                 except BrokenProcessPool:
-                    left = [str(s) for s in seeds if s not in runs]
-                    raise SolverError(f"a worker process ended without its result (killed, or out of memory) "
-                                      f"while seeds {', '.join(left)} were to run; the {len(runs)} seeds "
-                                      f"finished are not kept — rerun, with fewer --workers if memory is short"
+                    left = [s for s in seeds if s not in runs]
+                    named = ", ".join(map(str, left[:5])) + (f" and {len(left) - 5} more" if len(left) > 5 else "")
+                    raise SolverError(f"a worker process ended without its result (killed, or out of memory) with "
+                                      f"seed{'s' if len(left) > 1 else ''} {named} still to run; the {len(runs)} "
+                                      "finished are not kept — rerun, with fewer --workers if memory is short"
                                       ) from None
                 except Exception as exc:
                     raise _failed(futures[fut], exc) from None

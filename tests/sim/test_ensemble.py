@@ -134,3 +134,42 @@ def test_an_error_in_a_worker_is_one_line_naming_the_seed(cli, tmp_path):
     bad.write_text(json.dumps(doc))
     for workers in ("1", "2"):
         one_line_error(cli("simulate", bad, "--seeds", "3-4", "--workers", workers), "seed 3: ", "soft")
+
+
+def test_a_killed_worker_is_one_line_not_a_traceback(tmp_path):
+    """kill -9 of a worker (or the kernel's out-of-memory killer) broke the pool with a 51-line
+    traceback; now one line, exit 1 (a failed run, not bad input)."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from tests.conftest import run_cli
+
+    assert run_cli("design", "-o", tmp_path / "d.json").returncode == 0
+    assert run_cli("scene", tmp_path / "d.json", "--strain", "-0.3", "-o", tmp_path / "s.json").returncode == 0
+    p = subprocess.Popen([sys.executable, "-m", "granular_cli.cli.app", "simulate", str(tmp_path / "s.json"),
+                          "--seeds", "0-63", "--workers", "2"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True, env={**os.environ, "GRANULAR_DB": str(tmp_path / "db.sqlite")})
+    victim, deadline = None, time.monotonic() + 60
+    while victim is None and time.monotonic() < deadline:
+        time.sleep(0.1)
+        for pid in filter(str.isdigit, os.listdir("/proc")):
+            try:
+                with open(f"/proc/{pid}/stat") as f:
+                    ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+                with open(f"/proc/{pid}/cmdline") as f:
+                    cmd = f.read()
+            except (OSError, ValueError, IndexError):
+                continue
+            if ppid == p.pid and "spawn_main" in cmd and "resource_tracker" not in cmd:
+                victim = int(pid)
+                break
+    assert victim is not None, "no worker process appeared"
+    time.sleep(0.5)                         # 64 seeds to −0.3 take ≈ 10 s on two workers: mid-run
+    os.kill(victim, signal.SIGKILL)
+    _, err = p.communicate(timeout=300)
+    assert p.returncode == 1 and "Traceback" not in err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: a worker process ended without its result"), err
