@@ -295,9 +295,10 @@ class Specimen(Document):
 
 #: how far two bodies' circles may overlap in a specimen or scene document: MAX_OVERLAP_MM, or
 #: MAX_OVERLAP_FRACTION of the smallest radius where that is less (a design of R = 0.1 mm).  The
-#: exact layouts are tangent to ~1e-12 mm; a layout perturbed for the decks
+#: exact layouts the tool writes are tangent to ~1e-12 mm.  A layout perturbed for the decks
 #: (``fabrication.perturbed_specimen``, std ≤ 0.005 mm per coordinate) starts tangent pairs a few
-#: jitters into each other, within the paper's bound of 0.048 mm
+#: jitters into each other: within the paper's bound of 0.048 mm, not within a 0.2 mm design's
+#: 0.0016 mm — it lives in memory and is never written as a document or validated again
 MAX_OVERLAP_MM = 0.05
 MAX_OVERLAP_FRACTION = 0.02
 

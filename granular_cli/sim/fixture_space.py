@@ -21,6 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .space import close_pairs
+
 __all__ = ["FixtureSpace"]
 
 
@@ -54,13 +56,10 @@ class FixtureSpace:
                    margin: float, same: bool, ordered: bool = False):
         """Pairs (i, j, 0) with |ci − cj| < ri + rj + margin (``space.PeriodicCell.candidates``
         without images): ``same`` drops i == j and, unless ``ordered``, keeps i < j."""
-        d = np.linalg.norm(ci[:, None, :] - cj[None, :, :], axis=-1)
-        ok = d < ri[:, None] + rj[None, :] + margin
+        I, J, _ = close_pairs(ci, ri, cj, rj, margin)
         if same:
-            ok &= ~np.eye(len(ci), dtype=bool)
-            if not ordered:
-                ok &= np.triu(np.ones_like(ok, dtype=bool), 1)
-        I, J = np.nonzero(ok)
+            keep = (I != J) if ordered else (I < J)
+            I, J = I[keep], J[keep]
         return I, J, np.zeros((len(I), 2), dtype=int)
 
     def virial(self, dE_ds: np.ndarray, n: np.ndarray) -> np.ndarray:

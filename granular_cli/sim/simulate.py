@@ -135,9 +135,32 @@ class Result:
         }
 
 
+#: the most unknowns a scene may give the simulator: the paper's specimen has 5754 at the defaults
+#: and a 17 × 18 cell at 8 rings 133 000 (22 s); a 1 × 3000 cell's 1.3 million ran the machine's
+#: 24 GB out before its first increment
+MAX_SIM_DOF = 400_000
+
+
+def check_scene_size(scene: Scene) -> int:
+    """The scene's unknowns, about (every meshed body a full disc of ``rings`` rings: 1 + 3r(r + 1)
+    nodes; a rigid hard disc 3); ``InputError`` naming them and what is valid above MAX_SIM_DOF,
+    before anything is built."""
+    r = scene.resolution.rings
+    n_soft = sum(d.kind == "L" for d in scene.discs) + len(scene.parts)
+    n_hard = len(scene.discs) + len(scene.parts) - n_soft
+    meshed = n_soft + (n_hard if hard_is_deformable(scene) else 0)
+    dof = 2 * meshed * (1 + 3 * r * (r + 1)) + 3 * (n_hard if meshed == n_soft else 0)
+    if dof > MAX_SIM_DOF:
+        raise InputError(f"the scene's {n_soft + n_hard} bodies at {r} rings would give the simulator about "
+                         f"{dof:,} unknowns, above its limit of {MAX_SIM_DOF:,}; valid: fewer cells (granular scene "
+                         "--cells), fewer rings (--rings) or a smaller specimen")
+    return dof
+
+
 def build_system(scene: Scene) -> tuple[System, np.ndarray]:
     """The energy pieces of ``scene`` and the (jittered) start positions (n_points, 2)."""
     derive_effects(scene)
+    check_scene_size(scene)
     if scene.geometry == "fixture":
         return build_fixture_system(scene)
     disc_c = np.array([(d.x, d.y) for d in scene.discs], dtype=float)

@@ -132,8 +132,9 @@ def test_an_error_in_a_worker_is_one_line_naming_the_seed(cli, tmp_path):
         disc["kind"] = "S"                      # loads, but the simulator needs a soft disc
     bad = tmp_path / "hard-only.json"
     bad.write_text(json.dumps(doc))
-    for workers in ("1", "2"):
-        one_line_error(cli("simulate", bad, "--seeds", "3-4", "--workers", workers), "seed 3: ", "soft")
+    one_line_error(cli("simulate", bad, "--seeds", "3-4", "--workers", "1"), "seed 3: ", "soft")
+    line = one_line_error(cli("simulate", bad, "--seeds", "3-4", "--workers", "2"), "soft")
+    assert line.startswith(("error: seed 3: ", "error: seed 4: "))     # side by side: whichever fails first
 
 
 def test_a_killed_worker_is_one_line_not_a_traceback(tmp_path):
