@@ -119,7 +119,25 @@ def _main() -> None:
     except KeyboardInterrupt:
         sys.stderr.write("interrupted\n")
         sys.exit(130)
+    except SystemError as exc:
+        # Ctrl-C inside a compiled kernel: numba's dispatcher returns with the KeyboardInterrupt
+        # set and Python raises SystemError from it — an interrupt, not a failure
+        if not _interrupted(exc):
+            raise
+        sys.stderr.write("interrupted\n")
+        sys.exit(130)
     sys.exit(rv if isinstance(rv, int) else 0)
+
+
+def _interrupted(exc: BaseException) -> bool:
+    """Whether a KeyboardInterrupt stands behind ``exc`` (its cause or context chain)."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
 
 
 if __name__ == "__main__":  # pragma: no cover

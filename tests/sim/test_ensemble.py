@@ -174,3 +174,35 @@ def test_a_killed_worker_is_one_line_not_a_traceback(tmp_path):
     assert p.returncode == 1 and "Traceback" not in err
     lines = err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: a worker process ended without its result"), err
+
+
+def test_ctrl_c_inside_a_compiled_kernel_is_an_interrupt_not_a_traceback(tmp_path):
+    """numba's dispatcher returns from a kernel with the KeyboardInterrupt set and Python raises
+    SystemError: Ctrl-C during a simulation printed that traceback and exit 1 (a review found it)."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from granular_cli.cli.app import _interrupted
+    from tests.conftest import run_cli
+
+    try:
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt:
+            raise SystemError("CPUDispatcher(...) returned a result with an exception set")  # noqa: B904
+    except SystemError as exc:
+        assert _interrupted(exc)
+    assert not _interrupted(SystemError("a real one"))
+    for args in (("design", "-o", tmp_path / "d.json"), ("specimen", tmp_path / "d.json", "--cells", "5x3", "-o",
+                 tmp_path / "s.json"), ("scene", tmp_path / "s.json", "--mu", "0.1", "--fine", "-o", tmp_path / "f.json")):
+        assert run_cli(*args).returncode == 0
+    p = subprocess.Popen([sys.executable, "-m", "granular_cli.cli.app", "simulate", str(tmp_path / "f.json")],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         env={**os.environ, "GRANULAR_DB": str(tmp_path / "db.sqlite")})
+    time.sleep(3.0)                          # the fine level runs ≈ 7 s: mid-solve, in a kernel or not
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 130 and "Traceback" not in err, err
