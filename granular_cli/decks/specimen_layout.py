@@ -21,6 +21,7 @@ from functools import cached_property
 import numpy as np
 
 from ..errors import InputError
+from ..geometry.neighbours import close_pairs
 from .layout import DEFAULT_CONTACT_MARGIN, ContactCandidate
 
 __all__ = ["Body", "Wall", "WallContact", "SpecimenLayout", "specimen_layout", "WALLS", "ARC_DEG"]
@@ -170,14 +171,10 @@ def _pairs_within(C: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray]:
     s_min = 1 + ε, so a pair whose affine gap |F(t) D| − (r_p + r_q) comes within m R of
     touching has |D| < (r_p + r_q + m R) / s_min ≤ (2 r_max + m R) / s_min: no pair the
     path sampling keeps is left out (a test holds the result equal to all pairs')."""
-    from scipy.spatial import cKDTree
-
-    pq = cKDTree(C).query_pairs(reach, output_type="ndarray")
-    if len(pq) == 0:
-        return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
-    pq = np.sort(pq, axis=1)
-    order = np.lexsort((pq[:, 1], pq[:, 0]))
-    return pq[order, 0], pq[order, 1]
+    zero = np.zeros(len(C))
+    p, q, _ = close_pairs(C, zero, C, zero, reach)
+    keep = p < q
+    return p[keep], q[keep]
 
 
 def specimen_layout(specimen, *, strain: float | None = None, margin: float = DEFAULT_CONTACT_MARGIN,

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .space import close_pairs
+from ..geometry.neighbours import close_pairs
 
 __all__ = ["FixtureSpace"]
 

@@ -1,4 +1,4 @@
-"""The contact candidates of large scenes come from a k-d tree (``space.close_pairs``): the same
+"""The contact candidates of large scenes come from a k-d tree (``geometry.neighbours.close_pairs``): the same
 pairs, in the same order, as the dense search the paper's scenes keep — so a large scene's path is
 the one the dense search would give.  And a scene too large for the simulator is refused before
 anything is built."""
@@ -8,15 +8,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from granular_cli.geometry import neighbours as nb
 from granular_cli.sim import space as sp
 from tests.conftest import one_line_error
 
 
 def _both(monkeypatch, *args):
-    dense = sp.close_pairs(*args)
-    monkeypatch.setattr(sp, "DENSE_PAIRS", -1)                 # every search by the tree
-    tree = sp.close_pairs(*args)
-    monkeypatch.setattr(sp, "DENSE_PAIRS", 400_000)
+    dense = nb.close_pairs(*args)
+    monkeypatch.setattr(nb, "DENSE_PAIRS", -1)                 # every search by the tree
+    tree = nb.close_pairs(*args)
+    monkeypatch.setattr(nb, "DENSE_PAIRS", 400_000)
     return dense, tree
 
 
@@ -42,9 +43,9 @@ def test_the_periodic_cell_and_fixture_searches_agree_either_way(monkeypatch):
     cell = sp.PeriodicCell(np.array([[40.0, 5.0], [0.0, 40.0]]))
     for space in (cell, FixtureSpace(40.0, 40.0)):
         for same, ordered in ((False, False), (True, False), (True, True)):
-            monkeypatch.setattr(sp, "DENSE_PAIRS", 400_000)
+            monkeypatch.setattr(nb, "DENSE_PAIRS", 400_000)
             dense = space.candidates(np.eye(2), c, r, c, r, 0.5, same=same, ordered=ordered)
-            monkeypatch.setattr(sp, "DENSE_PAIRS", -1)
+            monkeypatch.setattr(nb, "DENSE_PAIRS", -1)
             tree = space.candidates(np.eye(2), c, r, c, r, 0.5, same=same, ordered=ordered)
             assert all(np.array_equal(a, b) for a, b in zip(dense, tree))
             assert len(dense[0]) > 0
