@@ -1,3 +1,4 @@
+import json
 import os
 import subprocess
 import sys
@@ -43,3 +44,21 @@ def one_line_error(r, *needles: str) -> str:
     for n in needles:
         assert n in lines[0], (n, lines[0])
     return lines[0]
+
+
+def made_documents(folder, *commands):
+    """Run each granular command (a tuple of arguments) in ``folder`` with a materials database
+    of its own, asserting that each succeeds; returns ``folder`` (the bad-input tests' documents)."""
+    env = {"GRANULAR_DB": str(folder / "db.sqlite")}
+    for args in commands:
+        r = run_cli(*args, cwd=folder, env=env)
+        assert r.returncode == 0, (args, r.stderr)
+    return folder
+
+
+def edited_document(src, out, change):
+    """The JSON document ``src`` with ``change(doc)`` applied, written to ``out`` (a hand edit)."""
+    doc = json.loads(src.read_text())
+    change(doc)
+    out.write_text(json.dumps(doc))
+    return out

@@ -7,26 +7,18 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import one_line_error, run_cli
+from tests.conftest import edited_document, made_documents, one_line_error, run_cli
 
 
 @pytest.fixture(scope="module")
 def docs(tmp_path_factory):
-    d = tmp_path_factory.mktemp("docs19")
-    env = {"GRANULAR_DB": str(d / "db.sqlite")}
-    for args in (("design", "-o", "design.json"), ("specimen", "design.json", "--cells", "2x2", "-o", "specimen.json"),
-                 ("scene", "specimen.json", "--mu", "0.1", "--strain", "-0.02", "-o", "scene.json"),
-                 ("scene", "design.json", "--strain", "-0.02", "-o", "cell.json")):
-        r = run_cli(*args, cwd=d, env=env)
-        assert r.returncode == 0, r.stderr
-    return d
-
-
-def _edit(src: Path, out: Path, change) -> Path:
-    doc = json.loads(src.read_text())
-    change(doc)
-    out.write_text(json.dumps(doc))
-    return out
+    return made_documents(
+        tmp_path_factory.mktemp("docs19"),
+        ("design", "-o", "design.json"),
+        ("specimen", "design.json", "--cells", "2x2", "-o", "specimen.json"),
+        ("scene", "specimen.json", "--mu", "0.1", "--strain", "-0.02", "-o", "scene.json"),
+        ("scene", "design.json", "--strain", "-0.02", "-o", "cell.json"),
+    )
 
 
 SCENE_EDITS = [
@@ -45,7 +37,7 @@ SCENE_EDITS = [
 
 @pytest.mark.parametrize("src, change, needle", SCENE_EDITS, ids=[e[2] for e in SCENE_EDITS])
 def test_simulate_refuses_a_hand_edited_scene_in_one_line(docs, tmp_path, src, change, needle):
-    bad = _edit(docs / src, tmp_path / "bad.json", change)
+    bad = edited_document(docs / src, tmp_path / "bad.json", change)
     frames = tmp_path / "frames"
     r = run_cli("simulate", bad, "--frames", frames)
     one_line_error(r, "bad.json", needle)
@@ -58,7 +50,7 @@ def test_simulate_refuses_a_hand_edited_scene_in_one_line(docs, tmp_path, src, c
     (lambda d: d["parts"][0].update(centre=[500.0, 10.0]), "outside the cavity"),
 ])
 def test_deck_and_export_refuse_a_hand_edited_specimen_in_one_line(docs, tmp_path, change, needle):
-    bad = _edit(docs / "specimen.json", tmp_path / "bad.json", change)
+    bad = edited_document(docs / "specimen.json", tmp_path / "bad.json", change)
     for args in (("deck", "abaqus", bad, "--model", "full", "--mesh", "2.5", "-o", tmp_path / "full.inp"),
                  ("export", "stl", bad, "-o", tmp_path / "print")):
         one_line_error(run_cli(*args), "bad.json", needle)
@@ -176,7 +168,7 @@ def test_window_refuses_a_sweep_file_with_a_value_that_is_not_a_number(tmp_path)
 ])
 def test_specimen_refuses_a_hand_edited_design_in_one_line(docs, tmp_path, field, value, needle):
     """They were taken on trust: a specimen was written from a design of pattern P10 or r = 100 mm."""
-    bad = _edit(docs / "design.json", tmp_path / "bad.json", lambda d: d.update({field: value}))
+    bad = edited_document(docs / "design.json", tmp_path / "bad.json", lambda d: d.update({field: value}))
     r = run_cli("specimen", bad, "--cells", "2x2", "-o", tmp_path / "s.json")
     one_line_error(r, "bad.json", needle)
     assert not (tmp_path / "s.json").exists()
@@ -192,6 +184,6 @@ def test_a_specimen_with_a_part_twice_is_refused_on_load(docs, tmp_path):
     """export preview drew duplicated parts (185 000 of them hung it); the real file, whose dropped
     pieces are numbered on their own, loads."""
     assert run_cli("export", "preview", docs / "specimen.json", "-o", tmp_path / "ok").returncode == 0
-    bad = _edit(docs / "specimen.json", tmp_path / "bad.json", lambda d: d.update(parts=d["parts"] + d["parts"][:1]))
+    bad = edited_document(docs / "specimen.json", tmp_path / "bad.json", lambda d: d.update(parts=d["parts"] + d["parts"][:1]))
     one_line_error(run_cli("export", "preview", bad, "-o", tmp_path / "pv"), "part id 1 is used more than once")
     assert not (tmp_path / "pv").exists()

@@ -5,7 +5,6 @@ from overlapping bodies)."""
 
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,27 +12,19 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from granular_cli.documents import MAX_OVERLAP_MM, Specimen, _worst_overlap, overlap_tolerance
-from tests.conftest import one_line_error, run_cli
+from tests.conftest import edited_document, made_documents, one_line_error, run_cli
 
 
 @pytest.fixture(scope="module")
 def docs(tmp_path_factory):
-    d = tmp_path_factory.mktemp("docs20")
-    env = {"GRANULAR_DB": str(d / "db.sqlite")}
-    for args in (("design", "-o", "design.json"), ("specimen", "design.json", "--cells", "2x2", "-o", "specimen.json"),
-                 ("scene", "specimen.json", "--strain", "-0.02", "-o", "scene.json"),
-                 ("scene", "design.json", "--strain", "-0.02", "-o", "cell.json"),
-                 ("scene", "design.json", "--cells", "2x2", "--strain", "-0.02", "-o", "cell22.json")):
-        r = run_cli(*args, cwd=d, env=env)
-        assert r.returncode == 0, r.stderr
-    return d
-
-
-def _edit(src: Path, out: Path, change) -> Path:
-    doc = json.loads(src.read_text())
-    change(doc)
-    out.write_text(json.dumps(doc))
-    return out
+    return made_documents(
+        tmp_path_factory.mktemp("docs20"),
+        ("design", "-o", "design.json"),
+        ("specimen", "design.json", "--cells", "2x2", "-o", "specimen.json"),
+        ("scene", "specimen.json", "--strain", "-0.02", "-o", "scene.json"),
+        ("scene", "design.json", "--strain", "-0.02", "-o", "cell.json"),
+        ("scene", "design.json", "--cells", "2x2", "--strain", "-0.02", "-o", "cell22.json"),
+    )
 
 
 def _move_part_onto_next(doc):
@@ -55,7 +46,7 @@ def _soft_part_of(material):
                                            (_soft_part_of("Unobtainium"), "'Unobtainium'"),
                                            (_soft_part_of("VeroWhite"), "soft material is 'DM60'")])
 def test_an_edited_specimen_is_refused_before_any_output(docs, tmp_path, command, change, needle):
-    bad = _edit(docs / "specimen.json", tmp_path / "bad.json", change)
+    bad = edited_document(docs / "specimen.json", tmp_path / "bad.json", change)
     out = tmp_path / "out"
     r = run_cli(*command, bad, "-o", out, env={"GRANULAR_DB": str(docs / "db.sqlite")})
     one_line_error(r, needle, "valid:")
@@ -73,7 +64,7 @@ def test_an_edited_specimen_is_refused_before_any_output(docs, tmp_path, command
     ("cell22.json", lambda d: d.update(a1=[0.9 * d["a1"][0], 0.9 * d["a1"][1]]), "(its image"),
 ])
 def test_a_scene_whose_bodies_overlap_is_refused(docs, tmp_path, doc, change, needle):
-    bad = _edit(docs / doc, tmp_path / "bad.json", change)
+    bad = edited_document(docs / doc, tmp_path / "bad.json", change)
     r = run_cli("simulate", bad, "--json", env={"GRANULAR_DB": str(docs / "db.sqlite")})
     one_line_error(r, needle, "valid:")
 
