@@ -118,8 +118,7 @@ def simulate(
     t = Table(title=f"σ_eng(ε) — {result.n_dof} dof, {result.wall_time_s:.2f} s")
     for col in ("ε", "σ_eng (MPa)", "dimer fraction", "min hard gap (mm)", "converged"):
         t.add_column(col, justify="right")
-    step = max(1, len(result.strain) // 10)
-    for k in list(range(0, len(result.strain), step)) + ([len(result.strain) - 1] if (len(result.strain) - 1) % step else []):
+    for k in _shown_rows(len(result.strain)):
         t.add_row(f"{result.strain[k]:.3f}", f"{result.stress_MPa[k]:.4f}", f"{result.order_parameter[k]:.2f}",
                   f"{result.min_hard_gap_mm[k]:.4f}", "yes" if result.converged[k] else "NO")
     c.print(t)
@@ -151,6 +150,12 @@ def simulate(
         c.print(f"σ_eng(ε) -> {plot}")
 
 
+def _shown_rows(n: int) -> list[int]:
+    """The increments a σ_eng(ε) table shows: about ten, evenly, and always the last."""
+    step = max(1, n // 10)
+    return list(range(0, n, step)) + ([n - 1] if (n - 1) % step else [])
+
+
 def _seeds(sc, scene_file: Path, seeds: list[int], workers, plot, force: bool, json_out: bool):
     """``--seeds``: the scene once per seed; the median σ_eng(ε), the range, each seed's figures."""
     from ..sim.ensemble import default_workers, ensemble_figure, run_seeds
@@ -173,11 +178,7 @@ def _seeds(sc, scene_file: Path, seeds: list[int], workers, plot, force: bool, j
     t = Table(title=f"σ_eng(ε) over seeds {', '.join(map(str, seeds))} — {ens.n_dof} dof (MPa)")
     for col in ("ε", "median", "least compressive", "most compressive"):
         t.add_column(col, justify="right")
-    step = max(1, len(ens.strain) // 10)
-    rows = list(range(0, len(ens.strain), step))
-    if rows[-1] != len(ens.strain) - 1:
-        rows.append(len(ens.strain) - 1)
-    for k in rows:
+    for k in _shown_rows(len(ens.strain)):
         t.add_row(f"{ens.strain[k]:.3f}", f"{ens.median[k]:.4f}", f"{ens.low[k]:.4f}", f"{ens.high[k]:.4f}")
     c.print(t)
     t = Table(title="each seed")

@@ -180,7 +180,7 @@ def run_seeds(scene, seeds: list[int], *, workers: int = 1, progress=None) -> En
             done(run)
     else:
         import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
+        from concurrent.futures import ProcessPoolExecutor, as_completed
         from concurrent.futures.process import BrokenProcessPool
 
         # spawned, not forked: a worker imports the simulator afresh (numba's cache loads in a
@@ -188,8 +188,6 @@ def run_seeds(scene, seeds: list[int], *, workers: int = 1, progress=None) -> En
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
         try:
             futures = {pool.submit(_run_one, text, s): s for s in seeds}
-            from concurrent.futures import as_completed
-
             for fut in as_completed(futures):
                 try:
                     run = fut.result()

@@ -148,8 +148,8 @@ def check_scene_size(scene: Scene) -> int:
     r = scene.resolution.rings
     n_soft = sum(d.kind == "L" for d in scene.discs) + len(scene.parts)
     n_hard = len(scene.discs) + len(scene.parts) - n_soft
-    meshed = n_soft + (n_hard if hard_is_deformable(scene) else 0)
-    dof = 2 * meshed * (1 + 3 * r * (r + 1)) + 3 * (n_hard if meshed == n_soft else 0)
+    meshed_hard = hard_is_deformable(scene)
+    dof = 2 * (n_soft + (n_hard if meshed_hard else 0)) * (1 + 3 * r * (r + 1)) + (0 if meshed_hard else 3 * n_hard)
     if dof > MAX_SIM_DOF:
         raise InputError(f"the scene's {n_soft + n_hard} bodies at {r} rings would give the simulator about "
                          f"{dof:,} unknowns, above its limit of {MAX_SIM_DOF:,}; valid: fewer cells (granular scene "
